@@ -1,5 +1,18 @@
 //! Model parameters (MODEL.md §2): one validated struct, the `pogox` preset,
 //! TOML files and single `key=value` overrides.
+//!
+//! Every key is listed once, in [`KEYS`]; that table drives the
+//! unknown-key message, the comments of [`Params::to_toml`] and the order in
+//! which [`Params::validate`] checks the fields. Values reach the struct by a
+//! single path, [`Params::set_value`], whether they come from a file
+//! ([`Params::from_toml_str`], [`Params::from_file`]) or from the command line
+//! ([`Params::apply_set`]). [`Params::resolve`] chains them for the CLI:
+//!
+//! ```text
+//! pogox preset → keys of the file, if any → each --set key=value, in order → validate
+//! ```
+
+use std::path::{Path, PathBuf};
 
 use crate::swing::{Bezier, Swing};
 
@@ -97,5 +110,526 @@ impl Params {
 impl Default for Params {
     fn default() -> Self {
         Params::pogox()
+    }
+}
+
+/// Why a parameter set was refused. Every variant names the key (or the file,
+/// or the argument) and carries the offending value.
+#[derive(Debug, thiserror::Error)]
+pub enum ParamError {
+    /// A value of the right type that breaks the field's rule.
+    #[error("invalid parameter `{key}` = {value}: {rule}{}", describe(key))]
+    Invalid {
+        /// The key, as in [`KEYS`].
+        key: &'static str,
+        /// The value as written back (`{:?}` of the `f64`, so it round-trips).
+        value: String,
+        /// The rule broken, with the numbers it involves, e.g.
+        /// `must be ≥ f_min = 15.25 N`.
+        rule: String,
+    },
+    /// A key that is not in [`KEYS`].
+    #[error("unknown parameter `{key}`; valid keys are: {}", key_list())]
+    UnknownKey {
+        /// The key as given.
+        key: String,
+    },
+    /// A value of the wrong type or shape (a string where a number is wanted,
+    /// a Bézier array of the wrong length, a swing mode that does not exist).
+    #[error(
+        "bad value for parameter `{key}` = {value}: expected {expected}{}",
+        describe(key)
+    )]
+    BadValue {
+        /// The key, as in [`KEYS`].
+        key: &'static str,
+        /// The value as TOML.
+        value: String,
+        /// What the key accepts.
+        expected: &'static str,
+    },
+    /// A `--set` argument without `=` or with an empty key.
+    #[error("malformed --set `{arg}`: expected key=value, e.g. --set k=6000")]
+    MalformedSet {
+        /// The argument as given.
+        arg: String,
+    },
+    /// The parameter file could not be read.
+    #[error("cannot read parameter file `{}`: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The parameter file is not valid TOML.
+    #[error("parameter file `{}` is not valid TOML:\n{message}", path.display())]
+    Toml {
+        /// The file.
+        path: PathBuf,
+        /// The TOML parser's message, with line, column and a marked excerpt.
+        message: String,
+    },
+}
+
+/// One row of the parameter table of MODEL.md §2.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ParamInfo {
+    /// The key in parameter files and in `--set key=value`.
+    pub key: &'static str,
+    /// SI unit, `-` for dimensionless.
+    pub unit: &'static str,
+    /// What the parameter is.
+    pub description: &'static str,
+    field: Field,
+}
+
+impl ParamInfo {
+    /// The row for `key`, if there is one.
+    pub fn lookup(key: &str) -> Option<&'static ParamInfo> {
+        KEYS.iter().find(|info| info.key == key)
+    }
+
+    /// `unit, description` for the TOML file, or only the description when
+    /// dimensionless.
+    fn comment(&self) -> String {
+        if self.unit == "-" {
+            self.description.to_owned()
+        } else {
+            format!("{}, {}", self.unit, self.description)
+        }
+    }
+}
+
+/// The struct field a key names. Private: it lets every `match` over the keys
+/// be exhaustive, so a key cannot be listed without being handled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Field {
+    M,
+    G,
+    K,
+    D,
+    L0,
+    SMax,
+    FMin,
+    FMax,
+    Gamma,
+    P,
+    ThetaN,
+    CUp,
+    CDown,
+    Bezier,
+    Swing,
+    Rtol,
+    Atol,
+}
+
+const fn row(
+    key: &'static str,
+    unit: &'static str,
+    description: &'static str,
+    field: Field,
+) -> ParamInfo {
+    ParamInfo {
+        key,
+        unit,
+        description,
+        field,
+    }
+}
+
+/// Every parameter key, in the order of the table of MODEL.md §2. Validation
+/// checks the fields in this order, so the first bad key is the one reported.
+pub const KEYS: &[ParamInfo] = &[
+    row("m", "kg", "mass", Field::M),
+    row("g", "m/s²", "gravity", Field::G),
+    row("k", "N/m", "leg stiffness", Field::K),
+    row("d", "N·s/m", "leg damping", Field::D),
+    row("l0", "m", "leg rest length, CoM to foot", Field::L0),
+    row("s_max", "m", "leg stroke limit", Field::SMax),
+    row("f_min", "N", "minimum total thrust", Field::FMin),
+    row("f_max", "N", "maximum total thrust", Field::FMax),
+    row("gamma", "1/s", "CLF convergence rate", Field::Gamma),
+    row("p", "J²·s⁻²·N⁻²", "CLF-QP smoothing weight", Field::P),
+    row(
+        "theta_n",
+        "rad",
+        "neutral leg angle at apex, from the vertical",
+        Field::ThetaN,
+    ),
+    row("c_up", "-", "ascent swing fraction", Field::CUp),
+    row("c_down", "-", "descent swing fraction", Field::CDown),
+    row(
+        "bezier",
+        "-",
+        "swing Bézier coefficients, 2 to 8, first 0, last 1",
+        Field::Bezier,
+    ),
+    row(
+        "swing",
+        "-",
+        "swing mode: bezier, or hold = canonical SLIP",
+        Field::Swing,
+    ),
+    row("rtol", "-", "relative integration tolerance", Field::Rtol),
+    row(
+        "atol",
+        "state units",
+        "absolute integration tolerance",
+        Field::Atol,
+    ),
+];
+
+/// `", "`-separated list of every key, for the unknown-key message.
+fn key_list() -> String {
+    KEYS.iter()
+        .map(|info| info.key)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `" (description, unit)"` for error messages; the unit is left out when
+/// dimensionless.
+fn describe(key: &str) -> String {
+    match ParamInfo::lookup(key) {
+        Some(info) if info.unit == "-" => format!(" ({})", info.description),
+        Some(info) => format!(" ({}, {})", info.description, info.unit),
+        None => String::new(),
+    }
+}
+
+/// Parses an angle: a plain number is radians, a number followed by `deg`
+/// (optionally after a space) is degrees and is converted to radians.
+/// Surrounding whitespace is ignored; the number uses Rust's `f64` syntax.
+///
+/// ```text
+/// "0.1" → 0.1    "10deg" → 10π/180    "-5.5 deg" → −5.5π/180    "abc", "deg" → None
+/// ```
+///
+/// Non-finite results (`nan`, `inf`, `nandeg`, `1e309`) give `None`, so a
+/// caller only ever receives a finite angle; range checks (such as
+/// |θn| < π/2) remain the caller's.
+pub fn parse_angle(s: &str) -> Option<f64> {
+    let s = s.trim();
+    let angle = match s.strip_suffix("deg") {
+        Some(number) => number.trim_end().parse::<f64>().ok()?.to_radians(),
+        None => s.parse::<f64>().ok()?,
+    };
+    angle.is_finite().then_some(angle)
+}
+
+/// A number for a float key; TOML integers are accepted.
+fn number(key: &'static str, value: &toml::Value) -> Result<f64, ParamError> {
+    match *value {
+        toml::Value::Float(x) => Ok(x),
+        toml::Value::Integer(i) => Ok(i as f64),
+        _ => Err(bad_value(key, value, "a number")),
+    }
+}
+
+fn bad_value(key: &'static str, value: &toml::Value, expected: &'static str) -> ParamError {
+    ParamError::BadValue {
+        key,
+        value: value.to_string(),
+        expected,
+    }
+}
+
+/// An `f64` as a TOML float that reads back to the same bits: Rust's shortest
+/// round-trip form (`{:?}` always has a `.` or an exponent, e.g. `15.0`,
+/// `1e-10`), and TOML's spelling of the non-finite values.
+fn toml_float(x: f64) -> String {
+    if x.is_nan() {
+        "nan".to_owned()
+    } else if x.is_infinite() {
+        if x > 0.0 { "inf" } else { "-inf" }.to_owned()
+    } else {
+        format!("{x:?}")
+    }
+}
+
+/// A derived number for an error message, rounded to 12 significant digits
+/// so that `2.5 · 9.81` reads `24.525`.
+fn short(x: f64) -> String {
+    let rounded = format!("{x:.11e}").parse::<f64>().unwrap_or(x);
+    format!("{rounded:?}")
+}
+
+/// Checks `ok` for a finite `x`; a non-finite `x` is refused first.
+fn rule(
+    key: &'static str,
+    x: f64,
+    ok: bool,
+    rule: impl FnOnce() -> String,
+) -> Result<(), ParamError> {
+    let rule = if !x.is_finite() {
+        "must be finite".to_owned()
+    } else if !ok {
+        rule()
+    } else {
+        return Ok(());
+    };
+    Err(ParamError::Invalid {
+        key,
+        value: format!("{x:?}"),
+        rule,
+    })
+}
+
+impl Params {
+    /// Checks every field against the rule in its documentation, in the order
+    /// of [`KEYS`], and reports the first one broken. Non-finite values are
+    /// refused everywhere.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        KEYS.iter().try_for_each(|info| self.check(info))
+    }
+
+    fn check(&self, info: &ParamInfo) -> Result<(), ParamError> {
+        let key = info.key;
+        let positive = |x: f64| rule(key, x, x > 0.0, || "must be > 0".to_owned());
+        let non_negative = |x: f64| rule(key, x, x >= 0.0, || "must be ≥ 0".to_owned());
+        let fraction = |x: f64| {
+            rule(key, x, x > 0.0 && x <= 1.0, || {
+                "must be in (0, 1]".to_owned()
+            })
+        };
+        match info.field {
+            Field::M => positive(self.m),
+            Field::G => positive(self.g),
+            Field::K => positive(self.k),
+            Field::D => non_negative(self.d),
+            Field::L0 => positive(self.l0),
+            Field::SMax => rule(
+                key,
+                self.s_max,
+                self.s_max > 0.0 && self.s_max <= self.l0,
+                || format!("must be in (0, l0] = (0, {:?}] m", self.l0),
+            ),
+            Field::FMin => {
+                non_negative(self.f_min)?;
+                let weight = self.m * self.g;
+                let ok = self.f_min < weight && self.g_e() > 0.0;
+                rule(key, self.f_min, ok, || {
+                    format!(
+                        "must be < m g = {} N so that the equivalent gravity g − f_min/m is positive",
+                        short(weight)
+                    )
+                })
+            }
+            Field::FMax => rule(key, self.f_max, self.f_max >= self.f_min, || {
+                format!("must be ≥ f_min = {:?} N", self.f_min)
+            }),
+            Field::Gamma => positive(self.gamma),
+            Field::P => non_negative(self.p),
+            Field::ThetaN => rule(
+                key,
+                self.theta_n,
+                self.theta_n.abs() < core::f64::consts::FRAC_PI_2,
+                || "must be in (−π/2, π/2), i.e. |theta_n| < 90deg".to_owned(),
+            ),
+            Field::CUp => fraction(self.c_up),
+            Field::CDown => fraction(self.c_down),
+            Field::Bezier => {
+                let c = self.bezier.coeffs();
+                let broken = if c.iter().any(|x| !x.is_finite()) {
+                    Some("every coefficient must be finite")
+                } else if c.first() != Some(&0.0) {
+                    Some("the first coefficient must be 0")
+                } else if c.last() != Some(&1.0) {
+                    Some("the last coefficient must be 1")
+                } else {
+                    None
+                };
+                match broken {
+                    None => Ok(()),
+                    Some(rule) => Err(ParamError::Invalid {
+                        key,
+                        value: format!("{c:?}"),
+                        rule: rule.to_owned(),
+                    }),
+                }
+            }
+            Field::Swing => Ok(()),
+            Field::Rtol => rule(key, self.rtol, self.rtol > 0.0 && self.rtol < 1.0, || {
+                "must be in (0, 1)".to_owned()
+            }),
+            Field::Atol => positive(self.atol),
+        }
+    }
+
+    /// Sets one parameter from a TOML value: the single path by which files
+    /// and `--set` change the struct. Float keys take TOML floats or integers;
+    /// `theta_n` also takes a string for [`parse_angle`] (`"10deg"`); `bezier`
+    /// takes an array of 2 to 8 numbers; `swing` takes `"bezier"` or `"hold"`.
+    /// Does not validate.
+    pub fn set_value(&mut self, key: &str, value: &toml::Value) -> Result<(), ParamError> {
+        let info = ParamInfo::lookup(key).ok_or_else(|| ParamError::UnknownKey {
+            key: key.to_owned(),
+        })?;
+        let key = info.key;
+        match info.field {
+            Field::M => self.m = number(key, value)?,
+            Field::G => self.g = number(key, value)?,
+            Field::K => self.k = number(key, value)?,
+            Field::D => self.d = number(key, value)?,
+            Field::L0 => self.l0 = number(key, value)?,
+            Field::SMax => self.s_max = number(key, value)?,
+            Field::FMin => self.f_min = number(key, value)?,
+            Field::FMax => self.f_max = number(key, value)?,
+            Field::Gamma => self.gamma = number(key, value)?,
+            Field::P => self.p = number(key, value)?,
+            Field::ThetaN => {
+                const EXPECTED: &str = "an angle: a number in radians or a string like \"10deg\"";
+                self.theta_n = match value {
+                    toml::Value::String(s) => {
+                        parse_angle(s).ok_or_else(|| bad_value(key, value, EXPECTED))?
+                    }
+                    _ => number(key, value).map_err(|_| bad_value(key, value, EXPECTED))?,
+                }
+            }
+            Field::CUp => self.c_up = number(key, value)?,
+            Field::CDown => self.c_down = number(key, value)?,
+            Field::Bezier => {
+                const EXPECTED: &str = "an array of 2 to 8 numbers";
+                let bad = || bad_value(key, value, EXPECTED);
+                let array = value.as_array().ok_or_else(bad)?;
+                let coeffs = array
+                    .iter()
+                    .map(|x| number(key, x).map_err(|_| bad()))
+                    .collect::<Result<Vec<f64>, _>>()?;
+                self.bezier = Bezier::new(&coeffs).ok_or_else(bad)?;
+            }
+            Field::Swing => {
+                self.swing = [Swing::Bezier, Swing::Hold]
+                    .into_iter()
+                    .find(|mode| value.as_str() == Some(mode.name()))
+                    .ok_or_else(|| bad_value(key, value, "\"bezier\" or \"hold\""))?;
+            }
+            Field::Rtol => self.rtol = number(key, value)?,
+            Field::Atol => self.atol = number(key, value)?,
+        }
+        Ok(())
+    }
+
+    /// Applies one `--set key=value`. The argument is split at the first `=`
+    /// and both sides are trimmed; the value is read as a TOML value
+    /// (`6000`, `1e-9`, `nan`, `[0, 0.2, 0.8, 1]`, `"hold"`) or, when it is
+    /// not one, taken as a plain string (so `swing=hold` and `theta_n=10deg`
+    /// work unquoted). Does not validate: the caller validates once, after
+    /// every override.
+    pub fn apply_set(&mut self, arg: &str) -> Result<(), ParamError> {
+        let malformed = || ParamError::MalformedSet {
+            arg: arg.to_owned(),
+        };
+        let (key, text) = arg.split_once('=').ok_or_else(malformed)?;
+        let (key, text) = (key.trim(), text.trim());
+        if key.is_empty() {
+            return Err(malformed());
+        }
+        let value = text
+            .parse::<toml::Value>()
+            .unwrap_or_else(|_| toml::Value::String(text.to_owned()));
+        self.set_value(key, &value)
+    }
+
+    /// Reads a parameter file's text (`path` is only used in error messages)
+    /// and validates the result. The file starts from the [`Params::pogox`]
+    /// preset: keys it leaves out keep their preset values, so a file may hold
+    /// only the keys it changes. Unknown keys and nested tables are refused.
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Params, ParamError> {
+        let params = Params::load_toml_str(text, path)?;
+        params.validate()?;
+        Ok(params)
+    }
+
+    /// Reads and validates a parameter file; see [`Params::from_toml_str`].
+    pub fn from_file(path: &Path) -> Result<Params, ParamError> {
+        let params = Params::load_file(path)?;
+        params.validate()?;
+        Ok(params)
+    }
+
+    /// The preset, or the preset overlaid with a file, then every `--set` in
+    /// order (a later one wins), then validation. Only the final set is
+    /// validated, so an override may repair a value the file got wrong.
+    pub fn resolve(file: Option<&Path>, sets: &[String]) -> Result<Params, ParamError> {
+        let mut params = match file {
+            Some(path) => Params::load_file(path)?,
+            None => Params::pogox(),
+        };
+        for arg in sets {
+            params.apply_set(arg)?;
+        }
+        params.validate()?;
+        Ok(params)
+    }
+
+    fn load_file(path: &Path) -> Result<Params, ParamError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ParamError::Read {
+            path: path.to_owned(),
+            source,
+        })?;
+        Params::load_toml_str(&text, path)
+    }
+
+    fn load_toml_str(text: &str, path: &Path) -> Result<Params, ParamError> {
+        let table = text.parse::<toml::Table>().map_err(|e| ParamError::Toml {
+            path: path.to_owned(),
+            message: e.to_string().trim_end().to_owned(),
+        })?;
+        let mut params = Params::pogox();
+        for (key, value) in &table {
+            params.set_value(key, value)?;
+        }
+        Ok(params)
+    }
+
+    /// The parameters as a commented TOML file, one `key = value  # unit,
+    /// description` line per key in the order of [`KEYS`].
+    /// [`Params::from_toml_str`] reads it back to an identical struct: floats
+    /// are written in Rust's shortest round-trip form.
+    pub fn to_toml(&self) -> String {
+        let lines: Vec<(String, String)> = KEYS
+            .iter()
+            .map(|info| {
+                let value = match info.field {
+                    Field::M => toml_float(self.m),
+                    Field::G => toml_float(self.g),
+                    Field::K => toml_float(self.k),
+                    Field::D => toml_float(self.d),
+                    Field::L0 => toml_float(self.l0),
+                    Field::SMax => toml_float(self.s_max),
+                    Field::FMin => toml_float(self.f_min),
+                    Field::FMax => toml_float(self.f_max),
+                    Field::Gamma => toml_float(self.gamma),
+                    Field::P => toml_float(self.p),
+                    Field::ThetaN => toml_float(self.theta_n),
+                    Field::CUp => toml_float(self.c_up),
+                    Field::CDown => toml_float(self.c_down),
+                    Field::Bezier => {
+                        let coeffs: Vec<String> = self
+                            .bezier
+                            .coeffs()
+                            .iter()
+                            .map(|&x| toml_float(x))
+                            .collect();
+                        format!("[{}]", coeffs.join(", "))
+                    }
+                    Field::Swing => format!("\"{}\"", self.swing.name()),
+                    Field::Rtol => toml_float(self.rtol),
+                    Field::Atol => toml_float(self.atol),
+                };
+                (format!("{} = {value}", info.key), info.comment())
+            })
+            .collect();
+        let width = lines.iter().map(|(kv, _)| kv.len()).max().unwrap_or(0);
+        let mut out = String::from(
+            "# slipsearch parameters (MODEL.md §2), SI units; \
+             keys left out keep their pogox values\n",
+        );
+        for (kv, comment) in &lines {
+            out.push_str(&format!("{kv:<width$}  # {comment}\n"));
+        }
+        out
     }
 }
