@@ -1,4 +1,8 @@
 //! slipsearch: periodic hopping orbits and step-to-step gains for the
 //! energy-controlled damped SLIP (PogoX).
+pub mod integrate;
+pub mod map;
+pub mod model;
 pub mod params;
 pub mod swing;
+pub mod thrust;

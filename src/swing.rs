@@ -42,6 +42,9 @@ impl Swing {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bezier {
     coeffs: [f64; Bezier::MAX_COEFFS],
+    /// The same polynomial in the power basis, `B(s) = Σ_i a_i s^i`, for
+    /// Horner evaluation.
+    power: [f64; Bezier::MAX_COEFFS],
     len: usize,
 }
 
@@ -52,6 +55,8 @@ impl Bezier {
     /// The default cubic `[0, 0, 1, 1]`: zero slope at both ends.
     pub const CUBIC: Bezier = Bezier {
         coeffs: [0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+        // 3 s² − 2 s³
+        power: [0.0, 0.0, 3.0, -2.0, 0.0, 0.0, 0.0, 0.0],
         len: 4,
     };
 
@@ -64,8 +69,21 @@ impl Bezier {
         }
         let mut c = [0.0; Self::MAX_COEFFS];
         c[..coeffs.len()].copy_from_slice(coeffs);
+        // Power basis: a_j = C(n, j) Σ_{i ≤ j} (−1)^(j−i) C(j, i) β_i.
+        let n = coeffs.len() - 1;
+        let mut power = [0.0; Self::MAX_COEFFS];
+        for (j, a) in power.iter_mut().enumerate().take(n + 1) {
+            let sum: f64 = (0..=j)
+                .map(|i| {
+                    let sign = if (j - i) % 2 == 0 { 1.0 } else { -1.0 };
+                    sign * binomial(j, i) * coeffs[i]
+                })
+                .sum();
+            *a = binomial(n, j) * sum;
+        }
         Some(Bezier {
             coeffs: c,
+            power,
             len: coeffs.len(),
         })
     }
@@ -75,10 +93,25 @@ impl Bezier {
         &self.coeffs[..self.len]
     }
 
-    /// `B(s)` with `s` clamped to `[0, 1]`, by de Casteljau's algorithm
-    /// (numerically stable for every degree stored here).
+    /// `B(s)` with `s` clamped to `[0, 1]`: up to the cubic by Horner's rule
+    /// in the power basis (fast, and exact at both ends for the default
+    /// `[0, 0, 1, 1]`), above it by de Casteljau's algorithm, which keeps
+    /// `B(1) = β_n` exactly for every degree.
     #[inline]
     pub fn eval(&self, s: f64) -> f64 {
+        if self.len > 4 {
+            return self.eval_de_casteljau(s);
+        }
+        let s = s.clamp(0.0, 1.0);
+        let mut b = 0.0;
+        for &a in self.power[..self.len].iter().rev() {
+            b = b * s + a;
+        }
+        b
+    }
+
+    /// `B(s)` by de Casteljau's algorithm, the reference evaluation.
+    pub fn eval_de_casteljau(&self, s: f64) -> f64 {
         let s = s.clamp(0.0, 1.0);
         let mut b = self.coeffs;
         let n = self.len;
@@ -89,6 +122,11 @@ impl Bezier {
         }
         b[0]
     }
+}
+
+/// The binomial coefficient `C(n, k)` for the small `n` used here.
+fn binomial(n: usize, k: usize) -> f64 {
+    (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
 }
 
 #[cfg(test)]
@@ -105,6 +143,26 @@ mod tests {
         }
         assert_eq!(Bezier::CUBIC.eval(-1.0), 0.0);
         assert_eq!(Bezier::CUBIC.eval(2.0), 1.0);
+    }
+
+    #[test]
+    fn power_basis_matches_de_casteljau() {
+        let cases: [&[f64]; 4] = [
+            &[0.0, 0.0, 1.0, 1.0],
+            &[0.0, 0.3, 0.7, 1.0],
+            &[0.0, 1.0],
+            &[0.0, 0.5, 1.0],
+        ];
+        for c in cases {
+            let b = Bezier::new(c).unwrap();
+            for i in 0..=100 {
+                let s = i as f64 / 100.0;
+                let (h, d) = (b.eval(s), b.eval_de_casteljau(s));
+                assert!((h - d).abs() < 1e-15, "{c:?} at {s}: {h} vs {d}");
+            }
+            assert_eq!(b.eval(1.0), 1.0, "{c:?}");
+        }
+        assert_eq!(Bezier::new(&[0.0, 0.0, 1.0, 1.0]).unwrap(), Bezier::CUBIC);
     }
 
     #[test]

@@ -1,0 +1,62 @@
+//! PI step-size control (Gustafsson 1991; Hairer, Nørsett & Wanner,
+//! *Solving ODEs I*, §IV.2, as in their DOPRI5 with β = 0.04).
+//!
+//! ```text
+//! h_new = h · clamp( safe · err^(−α) · err_old^β ,  1/5, 10 ),   α = 1/5 − 0.75 β
+//! ```
+//!
+//! After a rejection the next step may not grow.
+
+/// The state of the PI controller between steps.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PiControl {
+    alpha: f64,
+    beta: f64,
+    safe: f64,
+    fac_min: f64,
+    fac_max: f64,
+    /// `ln err_old`, the previous accepted error (at least 1e-4).
+    ln_err_old: f64,
+    rejected: bool,
+}
+
+impl PiControl {
+    /// The DOPRI5 settings.
+    pub(crate) fn dopri5() -> PiControl {
+        let beta = 0.04;
+        PiControl {
+            alpha: 0.2 - 0.75 * beta,
+            beta,
+            safe: 0.9,
+            fac_min: 0.2,
+            fac_max: 10.0,
+            ln_err_old: 1e-4f64.ln(),
+            rejected: false,
+        }
+    }
+
+    /// The next step after a step of size `h` with scaled error `err`
+    /// (accepted when `err ≤ 1`, which the caller decides).
+    pub(crate) fn next(&mut self, h: f64, err: f64) -> f64 {
+        let ln_err = err.max(1e-16).ln();
+        if err <= 1.0 {
+            let mut fac = self.safe * (self.beta * self.ln_err_old - self.alpha * ln_err).exp();
+            fac = fac.clamp(self.fac_min, self.fac_max);
+            if self.rejected {
+                fac = fac.min(1.0);
+            }
+            self.ln_err_old = ln_err.max(1e-4f64.ln());
+            self.rejected = false;
+            h * fac
+        } else {
+            self.rejected = true;
+            let fac = (self.safe * (-self.alpha * ln_err).exp()).max(self.fac_min);
+            h * fac
+        }
+    }
+
+    /// Notes a step rejected for another reason (a non-finite error).
+    pub(crate) fn reject(&mut self) {
+        self.rejected = true;
+    }
+}

@@ -1,0 +1,325 @@
+//! The apex-to-apex Poincaré map (MODEL.md §5).
+//!
+//! ```text
+//! (z_{k+1}, xd_{k+1}) = P(z_k, xd_k, u_k; h_d)
+//! ```
+//!
+//! One step runs descent (leg swinging to the touchdown command `u_k`),
+//! stance and ascent through the one integrator, the phases handing the
+//! state on at their events. Time starts at 0 at apex `k`, `x` at 0.
+
+use crate::integrate::{Dopri5, IntegrateError, Observer, Options, Span, State, Step, Stop, System};
+use crate::model::{ix, Flight, LegSwing, Phase, Stance, GROUND, N, N_MECHANICS, PEAK_COMPRESSION};
+use crate::params::Params;
+use serde::Serialize;
+
+/// A phase that runs longer than this has failed (MODEL.md §3) [s].
+pub const PHASE_TIMEOUT: f64 = 10.0;
+
+/// Largest integration step in flight [s]. Guards are sampled four times per
+/// step, so a touchdown guard that dips below zero and back for longer than
+/// 5 ms inside one step is still caught.
+pub const FLIGHT_H_MAX: f64 = 0.02;
+
+/// An apex state: height and horizontal velocity (`zd = 0`; `x` is cyclic).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Apex {
+    /// Apex height `z` [m].
+    pub z: f64,
+    /// Horizontal velocity `xd` [m/s].
+    pub xd: f64,
+}
+
+/// Why one step of the map failed.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum MapError {
+    /// A map input is NaN or infinite.
+    #[error("map input `{name}` is not finite ({value})")]
+    NonFiniteInput { name: &'static str, value: f64 },
+    /// The touchdown command puts the foot at or beyond horizontal.
+    #[error("touchdown angle {u} rad is not within (−π/2, π/2)")]
+    AngleOutOfRange { u: f64 },
+    /// The apex is at or below the touchdown height: the leg would start in
+    /// the ground.
+    #[error("apex height {z} m is at or below the touchdown height l0 cos u = {z_td} m")]
+    ApexBelowTouchdown { z: f64, z_td: f64 },
+    /// The mass itself reached the ground.
+    #[error("the mass reached the ground in {phase} at t = {t} s")]
+    MassHitGround { phase: Phase, t: f64 },
+    /// The robot leaves the ground moving down or not at all.
+    #[error("liftoff with vertical velocity {zd_lo} m/s ≤ 0: no ascent")]
+    NoAscent { zd_lo: f64 },
+    /// A phase lasted longer than [`PHASE_TIMEOUT`].
+    #[error("{phase} lasted longer than {PHASE_TIMEOUT} s")]
+    PhaseTimeout { phase: Phase },
+    /// The integrator failed.
+    #[error("integration failed in {phase}: {source}")]
+    Integrate {
+        phase: Phase,
+        #[source]
+        source: IntegrateError,
+    },
+}
+
+/// Everything one evaluation of the map reports (MODEL.md §5). Times are
+/// from apex `k`; positions are relative to the apex `x`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct StepReport {
+    /// Next apex height [m].
+    pub z_next: f64,
+    /// Next apex horizontal velocity [m/s].
+    pub v_next: f64,
+    /// Duration of descent [s].
+    pub t_descent: f64,
+    /// Duration of stance [s].
+    pub t_stance: f64,
+    /// Duration of ascent [s].
+    pub t_ascent: f64,
+    /// Leg angle at touchdown [rad].
+    pub theta_td: f64,
+    /// Leg angle at liftoff [rad].
+    pub theta_lo: f64,
+    /// Foot position `x_f` [m].
+    pub foot_x: f64,
+    /// Velocity at touchdown `(xd, zd)` [m/s].
+    pub v_td: [f64; 2],
+    /// Velocity at liftoff `(xd, zd)` [m/s].
+    pub v_lo: [f64; 2],
+    /// Peak leg compression `l0 − min l` [m].
+    pub max_compression: f64,
+    /// Whether the peak compression stays within the stroke `s_max`.
+    pub stroke_ok: bool,
+    /// Compression left in the leg at liftoff `s_lo` [m].
+    pub s_lo: f64,
+    /// Peak thrust, over the ends of every accepted step [N].
+    pub peak_thrust: f64,
+    /// Thrust impulse `∫ F_t dt` over the step [N·s].
+    pub thrust_impulse: f64,
+    /// Work done by the thrust [J].
+    pub thrust_work: f64,
+    /// Energy dissipated by the damper [J].
+    pub damper_work: f64,
+    /// Spring energy lost with the massless leg at liftoff `½ k s_lo²` [J].
+    pub spring_loss: f64,
+    /// Horizontal distance from apex to apex [m].
+    pub step_length: f64,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: usize,
+}
+
+impl StepReport {
+    /// The next apex.
+    pub fn apex(&self) -> Apex {
+        Apex {
+            z: self.z_next,
+            xd: self.v_next,
+        }
+    }
+}
+
+/// The Poincaré map of one model. Holds the integrator; reuse it for many
+/// evaluations.
+#[derive(Clone, Debug)]
+pub struct PoincareMap {
+    params: Params,
+    integrator: Dopri5,
+}
+
+/// Tracks the peak thrust over accepted steps and the peak compression.
+struct Peaks<'a, S> {
+    sys: &'a S,
+    peak_thrust: f64,
+    min_length: f64,
+}
+
+impl<const M: usize> Observer<M> for Peaks<'_, Flight> {
+    fn step(&mut self, step: &Step<'_, M>) {
+        let f = self.sys.thrust(step.t1(), step.y1());
+        self.peak_thrust = self.peak_thrust.max(f);
+    }
+}
+
+impl<const M: usize> Observer<M> for Peaks<'_, Stance> {
+    fn step(&mut self, step: &Step<'_, M>) {
+        let l = self.sys.leg(step.y1()).length;
+        self.min_length = self.min_length.min(l);
+    }
+    fn event(&mut self, index: usize, _t: f64, y: &State<M>) {
+        if index == PEAK_COMPRESSION {
+            self.min_length = self.min_length.min(self.sys.leg(y).length);
+        }
+    }
+}
+
+impl PoincareMap {
+    /// The map of a validated parameter set, integrated at its tolerances.
+    pub fn new(params: Params) -> PoincareMap {
+        PoincareMap {
+            params,
+            integrator: Dopri5::new(Options {
+                error_components: crate::model::N_MECHANICS,
+                ..Options::new(params.rtol, params.atol)
+            }),
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The touchdown height `z_g + l0 cos u` [m].
+    pub fn touchdown_height(&self, u: f64) -> f64 {
+        self.params.l0 * u.cos()
+    }
+
+    /// One step from `apex` with touchdown command `u` [rad] towards the
+    /// desired apex height `h_d` [m], on flat ground at height 0, with the
+    /// full report.
+    pub fn step(&mut self, apex: Apex, u: f64, h_d: f64) -> Result<StepReport, MapError> {
+        self.run::<N>(apex, u, h_d)
+    }
+
+    /// The next apex alone: the same trajectory as [`PoincareMap::step`]
+    /// (the quadratures it leaves out take no part in step-size control),
+    /// cheaper; the report's integrals are NaN.
+    pub fn next_apex(&mut self, apex: Apex, u: f64, h_d: f64) -> Result<StepReport, MapError> {
+        self.run::<N_MECHANICS>(apex, u, h_d)
+    }
+
+    fn run<const M: usize>(&mut self, apex: Apex, u: f64, h_d: f64) -> Result<StepReport, MapError> {
+        for (name, value) in [("z", apex.z), ("xd", apex.xd), ("u", u), ("h_d", h_d)] {
+            if !value.is_finite() {
+                return Err(MapError::NonFiniteInput { name, value });
+            }
+        }
+        if u.abs() >= core::f64::consts::FRAC_PI_2 {
+            return Err(MapError::AngleOutOfRange { u });
+        }
+        let p = self.params;
+        let z_g = 0.0;
+        let z_td = z_g + p.l0 * u.cos();
+        if apex.z <= z_td {
+            return Err(MapError::ApexBelowTouchdown { z: apex.z, z_td });
+        }
+        self.integrator.reset_stats();
+        let mut y = State::<M>::zeros();
+        y[ix::Z] = apex.z;
+        y[ix::XD] = apex.xd;
+
+        // Descent.
+        let leg = LegSwing::descent(&p, apex.z, 0.0, u, z_g);
+        let descent = Flight::new(&p, Phase::Descent, leg, h_d, z_g);
+        let mut peaks = Peaks {
+            sys: &descent,
+            peak_thrust: descent.thrust(0.0, &y),
+            min_length: f64::INFINITY,
+        };
+        let (t_td, y_td) = self.phase(&descent, 0.0, y, leg.end(), FLIGHT_H_MAX, &mut peaks)?;
+        let mut peak_thrust = peaks.peak_thrust;
+        let theta_td = leg.angle(t_td);
+
+        // Stance.
+        let foot = [y_td[ix::X] + p.l0 * theta_td.sin(), z_g];
+        let stance = Stance::new(&p, foot);
+        let mut peaks = Peaks {
+            sys: &stance,
+            peak_thrust: 0.0,
+            min_length: stance.leg(&y_td).length,
+        };
+        let (t_lo, y_lo) = self.phase(&stance, t_td, y_td, None, f64::INFINITY, &mut peaks)?;
+        let min_length = peaks.min_length;
+        let leg_lo = stance.leg(&y_lo);
+        let theta_lo = stance.angle(&y_lo);
+        let zd_lo = y_lo[ix::ZD];
+        if zd_lo <= 0.0 {
+            return Err(MapError::NoAscent { zd_lo });
+        }
+
+        // Ascent.
+        let leg = LegSwing::ascent(&p, theta_lo, t_lo, zd_lo);
+        let ascent = Flight::new(&p, Phase::Ascent, leg, h_d, z_g);
+        let mut peaks = Peaks {
+            sys: &ascent,
+            peak_thrust: ascent.thrust(t_lo, &y_lo),
+            min_length: f64::INFINITY,
+        };
+        let (t_ap, y_ap) = self.phase(&ascent, t_lo, y_lo, leg.end(), FLIGHT_H_MAX, &mut peaks)?;
+        peak_thrust = peak_thrust.max(peaks.peak_thrust).max(p.f_min);
+
+        let max_compression = p.l0 - min_length;
+        let quadrature = |i: usize| if M > N_MECHANICS { y_ap[i] } else { f64::NAN };
+        let s_lo = p.l0 - leg_lo.length;
+        Ok(StepReport {
+            z_next: y_ap[ix::Z],
+            v_next: y_ap[ix::XD],
+            t_descent: t_td,
+            t_stance: t_lo - t_td,
+            t_ascent: t_ap - t_lo,
+            theta_td,
+            theta_lo,
+            foot_x: foot[0],
+            v_td: [y_td[ix::XD], y_td[ix::ZD]],
+            v_lo: [y_lo[ix::XD], y_lo[ix::ZD]],
+            max_compression,
+            stroke_ok: max_compression <= p.s_max,
+            s_lo,
+            peak_thrust,
+            thrust_impulse: quadrature(ix::IMPULSE),
+            thrust_work: quadrature(ix::THRUST_WORK),
+            damper_work: quadrature(ix::DAMPER_WORK),
+            spring_loss: 0.5 * p.k * s_lo * s_lo,
+            step_length: y_ap[ix::X],
+            rhs_evals: self.integrator.stats().rhs_evals,
+        })
+    }
+
+    /// Integrates one phase from `(t0, y0)` to its transition event.
+    fn phase<const M: usize, S, O>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        y0: State<M>,
+        swing_end: Option<f64>,
+        h_max: f64,
+        observer: &mut O,
+    ) -> Result<(f64, State<M>), MapError>
+    where
+        S: System<M> + PhaseOf,
+        O: Observer<M>,
+    {
+        let phase = sys.phase();
+        let bp = swing_end.map(|t| [t]);
+        let span = Span {
+            t_end: t0 + PHASE_TIMEOUT,
+            breakpoints: bp.as_ref().map_or(&[], |b| &b[..]),
+            h_max,
+        };
+        let out = self
+            .integrator
+            .solve(sys, t0, y0, span, observer)
+            .map_err(|source| MapError::Integrate { phase, source })?;
+        match out.stop {
+            Stop::Event(GROUND) => Err(MapError::MassHitGround { phase, t: out.t }),
+            Stop::Event(_) => Ok((out.t, out.y)),
+            Stop::End => Err(MapError::PhaseTimeout { phase }),
+        }
+    }
+}
+
+/// Which phase a system integrates (for error reports).
+trait PhaseOf {
+    fn phase(&self) -> Phase;
+}
+
+impl PhaseOf for Flight {
+    fn phase(&self) -> Phase {
+        self.phase
+    }
+}
+
+impl PhaseOf for Stance {
+    fn phase(&self) -> Phase {
+        Phase::Stance
+    }
+}

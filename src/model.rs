@@ -1,0 +1,387 @@
+//! The planar energy-controlled damped SLIP (MODEL.md §1, §3): the
+//! right-hand side and guards of each phase.
+//!
+//! The state carries three quadratures beside the mechanics, integrated
+//! with the same steps, so every reported integral is as accurate as the
+//! trajectory itself:
+//!
+//! ```text
+//! y = [x, z, xd, zd, J, W_t, W_d]
+//!   J   = ∫ F_t dt          thrust impulse              [N·s]
+//!   W_t = ∫ F_t (e · v) dt  work done by the thrust     [J]
+//!   W_d = ∫ d ld² dt        energy the damper dissipates [J]
+//!
+//! flight:  m xdd = −F_t sin θ(t),   m zdd = F_t cos θ(t) − m g
+//! stance:  r = p − p_f,  l = |r|,  e = r/l,  ld = e · v
+//!          F_s = k (l0 − l) − d ld,  m pdd = (F_s + F_min) e − m g ẑ
+//! ```
+
+use crate::integrate::{Direction, EventSpec, State, System, MAX_EVENTS};
+use crate::params::Params;
+use crate::swing::{Bezier, Swing};
+use crate::thrust::EnergyShaping;
+
+/// Size of the planar state, quadratures included.
+pub const N: usize = 7;
+
+/// The mechanical part of the state `[x, z, xd, zd]`; the quadratures after
+/// it feed nothing back and are left out of step-size control.
+pub const N_MECHANICS: usize = 4;
+
+/// Indices into the planar state.
+pub mod ix {
+    /// Horizontal position `x` [m].
+    pub const X: usize = 0;
+    /// Height `z` [m].
+    pub const Z: usize = 1;
+    /// Horizontal velocity `xd` [m/s].
+    pub const XD: usize = 2;
+    /// Vertical velocity `zd` [m/s].
+    pub const ZD: usize = 3;
+    /// Thrust impulse `∫ F_t dt` [N·s].
+    pub const IMPULSE: usize = 4;
+    /// Thrust work `∫ F_t (e · v) dt` [J].
+    pub const THRUST_WORK: usize = 5;
+    /// Damper dissipation `∫ d ld² dt` [J].
+    pub const DAMPER_WORK: usize = 6;
+}
+
+/// The phases of one hop.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Phase {
+    /// Flight from apex to touchdown.
+    Descent,
+    /// Foot on the ground.
+    Stance,
+    /// Flight from liftoff to apex.
+    Ascent,
+}
+
+impl Phase {
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Descent => "descent",
+            Phase::Stance => "stance",
+            Phase::Ascent => "ascent",
+        }
+    }
+}
+
+impl core::fmt::Display for Phase {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The leg angle over one flight phase (the leg is massless, so the
+/// commanded angle is the angle):
+///
+/// ```text
+/// θ(t) = from + (to − from) B((t − t0)/duration)
+/// ```
+///
+/// A held leg is `from = to`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LegSwing {
+    /// Angle at `t0` [rad].
+    from: f64,
+    /// Angle at and after `t0 + duration` [rad].
+    to: f64,
+    /// `sin to`, `cos to`, kept for the held part.
+    sin_cos_to: (f64, f64),
+    /// Start time [s].
+    t0: f64,
+    /// Swing duration [s] (> 0).
+    duration: f64,
+    /// Swing polynomial.
+    bezier: Bezier,
+}
+
+impl LegSwing {
+    /// A swing from `from` to `to` [rad] starting at `t0` [s] and lasting
+    /// `duration` [s] along `bezier`.
+    pub fn new(from: f64, to: f64, t0: f64, duration: f64, bezier: Bezier) -> LegSwing {
+        LegSwing {
+            from,
+            to,
+            sin_cos_to: to.sin_cos(),
+            t0,
+            duration,
+            bezier,
+        }
+    }
+
+    /// A leg held at `angle`.
+    pub fn hold(angle: f64) -> LegSwing {
+        LegSwing::new(angle, angle, 0.0, 1.0, Bezier::CUBIC)
+    }
+
+    /// The ascent swing from the liftoff angle `theta_lo` [rad] at `t_lo`
+    /// [s] with vertical liftoff velocity `zd_lo` [m/s] (MODEL.md §3).
+    pub fn ascent(params: &Params, theta_lo: f64, t_lo: f64, zd_lo: f64) -> LegSwing {
+        match params.swing {
+            Swing::Hold => LegSwing::hold(theta_lo),
+            Swing::Bezier => LegSwing::new(
+                theta_lo,
+                params.theta_n,
+                t_lo,
+                params.c_up * zd_lo / params.g_e(),
+                params.bezier,
+            ),
+        }
+    }
+
+    /// The descent swing from apex height `z_apex` [m] at `t_apex` [s] to
+    /// the touchdown command `u` [rad] over ground at height `z_g` [m].
+    pub fn descent(params: &Params, z_apex: f64, t_apex: f64, u: f64, z_g: f64) -> LegSwing {
+        match params.swing {
+            Swing::Hold => LegSwing::hold(u),
+            Swing::Bezier => {
+                let z_td = z_g + params.l0 * u.cos();
+                LegSwing::new(
+                    params.theta_n,
+                    u,
+                    t_apex,
+                    params.c_down * (2.0 * (z_apex - z_td) / params.g_e()).sqrt(),
+                    params.bezier,
+                )
+            }
+        }
+    }
+
+    /// The leg angle at time `t` [rad].
+    #[inline]
+    pub fn angle(&self, t: f64) -> f64 {
+        if self.from == self.to {
+            return self.to;
+        }
+        self.from + (self.to - self.from) * self.bezier.eval((t - self.t0) / self.duration)
+    }
+
+    /// `(sin θ(t), cos θ(t))`, without trigonometry once the leg holds.
+    #[inline]
+    pub fn sin_cos(&self, t: f64) -> (f64, f64) {
+        if self.from == self.to || t >= self.t0 + self.duration {
+            return self.sin_cos_to;
+        }
+        self.angle(t).sin_cos()
+    }
+
+    /// The time the swing ends [s], where the right-hand side is not smooth;
+    /// `None` for a held leg.
+    pub fn end(&self) -> Option<f64> {
+        (self.from != self.to).then_some(self.t0 + self.duration)
+    }
+}
+
+/// A flight phase: ballistic motion with the CLF-QP thrust along the leg.
+#[derive(Clone, Copy, Debug)]
+pub struct Flight {
+    /// The phase (descent arms touchdown, ascent arms the apex).
+    pub phase: Phase,
+    /// The leg angle over time.
+    pub leg: LegSwing,
+    /// The energy controller (with `F_ref = F_min`).
+    pub energy: EnergyShaping,
+    /// Mass [kg], gravity [m/s²], rest length [m].
+    m: f64,
+    g: f64,
+    l0: f64,
+    /// Ground height [m].
+    pub z_g: f64,
+}
+
+/// The guard of descent: touchdown, `z − l0 cos θ(t) − z_g` falling. It
+/// moves with the swing leg and can dip through zero and back inside one
+/// step, so it is sampled inside steps too.
+const DESCENT_EVENTS: [EventSpec; 1] = [EventSpec::terminal(Direction::Falling).sampled()];
+/// The guard of ascent: apex, `zd` falling.
+const ASCENT_EVENTS: [EventSpec; 1] = [EventSpec::terminal(Direction::Falling)];
+
+/// The guard index of the phase's own transition (touchdown, apex, liftoff).
+pub const TRANSITION: usize = 0;
+/// The guard index of the mass reaching the ground.
+pub const GROUND: usize = 1;
+/// The guard index of peak compression in stance (non-terminal).
+pub const PEAK_COMPRESSION: usize = 2;
+
+impl Flight {
+    /// A flight phase of the model with `params` towards the desired apex
+    /// height `h_d` [m].
+    pub fn new(params: &Params, phase: Phase, leg: LegSwing, h_d: f64, z_g: f64) -> Flight {
+        Flight {
+            phase,
+            leg,
+            energy: energy_shaping(params, h_d),
+            m: params.m,
+            g: params.g,
+            l0: params.l0,
+            z_g,
+        }
+    }
+
+    /// The thrust [N] at time `t` in state `y`.
+    #[inline]
+    pub fn thrust<const M: usize>(&self, t: f64, y: &State<M>) -> f64 {
+        let (_, c) = self.leg.sin_cos(t);
+        self.energy.thrust(y[ix::Z], y[ix::ZD], c, self.energy.f_min)
+    }
+}
+
+/// The energy controller of the continuous model for apex height `h_d`
+/// [m]: `E_d = m g_e h_d`.
+pub fn energy_shaping(params: &Params, h_d: f64) -> EnergyShaping {
+    let g_e = params.g_e();
+    EnergyShaping {
+        m: params.m,
+        g_e,
+        e_d: params.m * g_e * h_d,
+        f_min: params.f_min,
+        f_max: params.f_max,
+        gamma: params.gamma,
+        p: params.p,
+    }
+}
+
+/// Writes the quadratures when the state carries them (`M = N`); a state of
+/// `N_MECHANICS` components integrates the mechanics alone.
+#[inline]
+fn quadratures<const M: usize>(dy: &mut State<M>, thrust: f64, thrust_power: f64, damper_power: f64) {
+    if M > N_MECHANICS {
+        dy[ix::IMPULSE] = thrust;
+        dy[ix::THRUST_WORK] = thrust_power;
+        dy[ix::DAMPER_WORK] = damper_power;
+    }
+}
+
+impl<const M: usize> System<M> for Flight {
+    #[inline]
+    fn rhs(&self, t: f64, y: &State<M>, dy: &mut State<M>) {
+        let (s, c) = self.leg.sin_cos(t);
+        let (xd, zd) = (y[ix::XD], y[ix::ZD]);
+        let f = self.energy.thrust(y[ix::Z], zd, c, self.energy.f_min);
+        dy[ix::X] = xd;
+        dy[ix::Z] = zd;
+        dy[ix::XD] = -f * s / self.m;
+        dy[ix::ZD] = f * c / self.m - self.g;
+        quadratures(dy, f, f * (c * zd - s * xd), 0.0);
+    }
+
+    fn events(&self) -> &[EventSpec] {
+        match self.phase {
+            Phase::Ascent => &ASCENT_EVENTS,
+            _ => &DESCENT_EVENTS,
+        }
+    }
+
+    #[inline]
+    fn guards(&self, t: f64, y: &State<M>, g: &mut [f64; MAX_EVENTS]) {
+        g[TRANSITION] = match self.phase {
+            Phase::Ascent => y[ix::ZD],
+            _ => y[ix::Z] - self.l0 * self.leg.sin_cos(t).1 - self.z_g,
+        };
+    }
+}
+
+/// The stance phase: the foot pinned at `foot`, spring-damper along the leg,
+/// thrust held at `F_min`.
+#[derive(Clone, Copy, Debug)]
+pub struct Stance {
+    /// Foot position `(x_f, z_f)` [m].
+    pub foot: [f64; 2],
+    m: f64,
+    g: f64,
+    k: f64,
+    d: f64,
+    l0: f64,
+    f_min: f64,
+}
+
+/// Guards of stance: liftoff (`F_s` falls through 0), the mass reaching the
+/// ground, and peak compression (`ld` rises through 0, recorded).
+const STANCE_EVENTS: [EventSpec; 3] = [
+    EventSpec::terminal(Direction::Falling),
+    EventSpec::terminal(Direction::Falling),
+    EventSpec::recorded(Direction::Rising),
+];
+
+/// The leg geometry in stance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LegState {
+    /// Leg length `l` [m].
+    pub length: f64,
+    /// Unit vector from foot to mass `e`.
+    pub e: [f64; 2],
+    /// Leg length rate `ld` [m/s].
+    pub rate: f64,
+    /// Spring-damper force `F_s = k (l0 − l) − d ld` [N].
+    pub force: f64,
+}
+
+impl Stance {
+    /// Stance of the model with `params` on a foot at `foot`.
+    pub fn new(params: &Params, foot: [f64; 2]) -> Stance {
+        Stance {
+            foot,
+            m: params.m,
+            g: params.g,
+            k: params.k,
+            d: params.d,
+            l0: params.l0,
+            f_min: params.f_min,
+        }
+    }
+
+    /// Leg length, direction, rate and force in state `y`.
+    #[inline]
+    pub fn leg<const M: usize>(&self, y: &State<M>) -> LegState {
+        let rx = y[ix::X] - self.foot[0];
+        let rz = y[ix::Z] - self.foot[1];
+        let l = (rx * rx + rz * rz).sqrt();
+        let e = [rx / l, rz / l];
+        let rate = e[0] * y[ix::XD] + e[1] * y[ix::ZD];
+        LegState {
+            length: l,
+            e,
+            rate,
+            force: self.k * (self.l0 - l) - self.d * rate,
+        }
+    }
+
+    /// The leg angle from the vertical [rad], positive with the foot ahead.
+    pub fn angle<const M: usize>(&self, y: &State<M>) -> f64 {
+        (self.foot[0] - y[ix::X]).atan2(y[ix::Z] - self.foot[1])
+    }
+}
+
+impl<const M: usize> System<M> for Stance {
+    #[inline]
+    fn rhs(&self, _t: f64, y: &State<M>, dy: &mut State<M>) {
+        let leg = self.leg(y);
+        let a = (leg.force + self.f_min) / self.m;
+        dy[ix::X] = y[ix::XD];
+        dy[ix::Z] = y[ix::ZD];
+        dy[ix::XD] = a * leg.e[0];
+        dy[ix::ZD] = a * leg.e[1] - self.g;
+        quadratures(
+            dy,
+            self.f_min,
+            self.f_min * leg.rate,
+            self.d * leg.rate * leg.rate,
+        );
+    }
+
+    fn events(&self) -> &[EventSpec] {
+        &STANCE_EVENTS
+    }
+
+    #[inline]
+    fn guards(&self, _t: f64, y: &State<M>, g: &mut [f64; MAX_EVENTS]) {
+        let leg = self.leg(y);
+        g[TRANSITION] = leg.force;
+        g[GROUND] = y[ix::Z] - self.foot[1];
+        g[PEAK_COMPRESSION] = leg.rate;
+    }
+}

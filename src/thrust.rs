@@ -1,0 +1,135 @@
+//! Vertical energy shaping: the CLF-QP thrust in closed form (MODEL.md §4,
+//! paper eqs. 9–16).
+//!
+//! ```text
+//! E   = ½ m zd² + m g_e z,   E_d = m g_e h_d,   η = E − E_d,   V = η²
+//! dE/dt = f_η + g_η F_t,     f_η = −F_min zd,   g_η = zd cos θ
+//! A_clf = 2 η g_η,           b_clf = −γ η² − 2 η f_η
+//! min p (F_t − F_ref)² + δ²  s.t.  A_clf F_t = b_clf + δ,  F_min ≤ F_t ≤ F_max
+//! F_t = clamp((p F_ref + A_clf b_clf) / (p + A_clf²), F_min, F_max)
+//! ```
+//!
+//! The QP is one-dimensional and convex once `δ = A_clf F_t − b_clf` is
+//! substituted, so clamping the unconstrained minimiser is exact. Where
+//! `p + A_clf² = 0` (at the apex with `p = 0`) every `F_t` is optimal and
+//! `clamp(F_ref)` is returned. Only `core` arithmetic is used here so that
+//! the embedded controller can share it.
+
+/// The constants of the energy controller for one desired apex height.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnergyShaping {
+    /// Mass `m` [kg].
+    pub m: f64,
+    /// Equivalent gravity `g_e = g − F_min/m` [m/s²].
+    pub g_e: f64,
+    /// Desired energy `E_d = m g_e h_d` [J].
+    pub e_d: f64,
+    /// Lower thrust bound `F_min` [N].
+    pub f_min: f64,
+    /// Upper thrust bound `F_max` [N].
+    pub f_max: f64,
+    /// CLF convergence rate `γ` [1/s].
+    pub gamma: f64,
+    /// Smoothing weight `p` of the QP.
+    pub p: f64,
+}
+
+/// The CLF equality `A_clf F_t = b_clf + δ` at one state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClfConstraint {
+    /// `A_clf = 2 η g_η` [J·m/s].
+    pub a: f64,
+    /// `b_clf = −γ η² − 2 η f_η` [J²/s].
+    pub b: f64,
+}
+
+impl EnergyShaping {
+    /// The vertical energy `E = ½ m zd² + m g_e z` [J] at world height `z`
+    /// [m] and vertical velocity `zd` [m/s].
+    #[inline]
+    pub fn energy(&self, z: f64, zd: f64) -> f64 {
+        0.5 * self.m * zd * zd + self.m * self.g_e * z
+    }
+
+    /// The CLF constraint at `(z, zd)` with the leg (and thrust) at an angle
+    /// whose cosine is `cos_theta`.
+    #[inline]
+    pub fn constraint(&self, z: f64, zd: f64, cos_theta: f64) -> ClfConstraint {
+        let eta = self.energy(z, zd) - self.e_d;
+        let f_eta = -self.f_min * zd;
+        let g_eta = zd * cos_theta;
+        ClfConstraint {
+            a: 2.0 * eta * g_eta,
+            b: -self.gamma * eta * eta - 2.0 * eta * f_eta,
+        }
+    }
+
+    /// The QP's thrust [N] at `(z, zd)` with leg cosine `cos_theta` and
+    /// reference thrust `f_ref` [N].
+    #[inline]
+    pub fn thrust(&self, z: f64, zd: f64, cos_theta: f64, f_ref: f64) -> f64 {
+        let c = self.constraint(z, zd, cos_theta);
+        let den = self.p + c.a * c.a;
+        let f = if den > 0.0 {
+            (self.p * f_ref + c.a * c.b) / den
+        } else {
+            f_ref
+        };
+        f.clamp(self.f_min, self.f_max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shaping() -> EnergyShaping {
+        EnergyShaping {
+            m: 2.5,
+            g_e: 9.81 - 15.25 / 2.5,
+            e_d: 2.5 * (9.81 - 15.25 / 2.5) * 1.1,
+            f_min: 15.25,
+            f_max: 22.0,
+            gamma: 50.0,
+            p: 1e-4,
+        }
+    }
+
+    /// The closed form minimises the QP cost: no thrust on a fine grid over
+    /// the bounds does better.
+    #[test]
+    fn closed_form_is_the_minimiser() {
+        let s = shaping();
+        for &(z, zd, c, f_ref) in &[
+            (0.9, 1.2, 1.0, 15.25),
+            (1.0, 0.4, 0.95, 18.0),
+            (1.05, -0.8, 0.99, 20.0),
+            (1.2, -0.1, 1.0, 16.0),
+            (0.6, 2.0, 0.9, 15.25),
+        ] {
+            let f = s.thrust(z, zd, c, f_ref);
+            let k = s.constraint(z, zd, c);
+            let cost = |ft: f64| s.p * (ft - f_ref).powi(2) + (k.a * ft - k.b).powi(2);
+            let best = (0..=20000)
+                .map(|i| s.f_min + (s.f_max - s.f_min) * i as f64 / 20000.0)
+                .map(cost)
+                .fold(f64::INFINITY, f64::min);
+            assert!(cost(f) <= best + 1e-12 * best.abs().max(1.0), "z={z} zd={zd}");
+        }
+    }
+
+    /// Where the equality can be met inside the bounds with `p = 0`, the
+    /// energy decays at exactly the rate γ: dV/dt = −γ V.
+    #[test]
+    fn unsaturated_thrust_gives_rate_gamma() {
+        let mut s = shaping();
+        s.p = 0.0;
+        let (z, zd, c) = (0.954, 1.0, 1.0); // η ≈ −0.1 J
+        let f = s.thrust(z, zd, c, 0.0);
+        assert!(f > s.f_min && f < s.f_max, "{f}");
+        let eta = s.energy(z, zd) - s.e_d;
+        let de_dt = -s.f_min * zd + zd * c * f;
+        let v_dot = 2.0 * eta * de_dt;
+        assert!((v_dot + s.gamma * eta * eta).abs() < 1e-12 * (eta * eta));
+    }
+}

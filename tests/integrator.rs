@@ -1,0 +1,204 @@
+//! The integrator on problems with known answers (harmonic oscillator,
+//! ballistic flight, a guard that crosses zero twice inside one step).
+
+use slipsearch::integrate::{
+    Direction, Dopri5, EventSpec, Observer, Options, Span, State, Step, Stop, System, MAX_EVENTS,
+};
+use std::f64::consts::PI;
+
+/// `x'' = −ω² x`, exact solution `x = cos ωt`, `v = −ω sin ωt`.
+struct Harmonic {
+    omega: f64,
+}
+
+impl System<2> for Harmonic {
+    fn rhs(&self, _t: f64, y: &State<2>, dy: &mut State<2>) {
+        dy[0] = y[1];
+        dy[1] = -self.omega * self.omega * y[0];
+    }
+}
+
+/// Ballistic flight `z'' = −g` with the touchdown guard `z` falling.
+struct Ballistic {
+    g: f64,
+}
+
+const TOUCHDOWN: [EventSpec; 1] = [EventSpec::terminal(Direction::Falling)];
+
+impl System<2> for Ballistic {
+    fn rhs(&self, _t: f64, y: &State<2>, dy: &mut State<2>) {
+        dy[0] = y[1];
+        dy[1] = -self.g;
+    }
+    fn events(&self) -> &[EventSpec] {
+        &TOUCHDOWN
+    }
+    fn guards(&self, _t: f64, y: &State<2>, g: &mut [f64; MAX_EVENTS]) {
+        g[0] = y[0];
+    }
+}
+
+fn span(t_end: f64, h_max: f64) -> Span<'static> {
+    Span {
+        t_end,
+        breakpoints: &[],
+        h_max,
+    }
+}
+
+#[test]
+fn harmonic_global_error_within_tolerance() {
+    // One period; the global error must stay within the tolerance asked
+    // for (rtol · |y| + atol), for three tolerances.
+    for &(rtol, atol) in &[(1e-6, 1e-8), (1e-8, 1e-10), (1e-10, 1e-12)] {
+        let sys = Harmonic { omega: 2.0 * PI };
+        let mut ig = Dopri5::new(Options::new(rtol, atol));
+        let out = ig
+            .solve(&sys, 0.0, State::<2>::new(1.0, 0.0), span(1.0, f64::INFINITY), &mut ())
+            .unwrap();
+        assert_eq!(out.stop, Stop::End);
+        assert_eq!(out.t, 1.0);
+        println!("rtol {rtol:e}: errors {:e} {:e}", (out.y[0] - 1.0).abs(), out.y[1].abs() / (2.0 * PI));
+        let err_x = (out.y[0] - 1.0).abs();
+        let err_v = out.y[1].abs() / (2.0 * PI);
+        assert!(err_x <= rtol + atol, "rtol {rtol}: x error {err_x:e}");
+        assert!(err_v <= rtol + atol, "rtol {rtol}: v error {err_v:e}");
+    }
+}
+
+#[test]
+fn harmonic_step_counts_pinned() {
+    // Pinned so that a change to the step control or tableau shows.
+    let sys = Harmonic { omega: 2.0 * PI };
+    let mut ig = Dopri5::new(Options::new(1e-10, 1e-12));
+    ig.solve(&sys, 0.0, State::<2>::new(1.0, 0.0), span(1.0, f64::INFINITY), &mut ())
+        .unwrap();
+    let s = ig.stats();
+    println!("{s:?}");
+    assert_eq!((s.accepted, s.rejected, s.rhs_evals), (PINNED_ACCEPTED, PINNED_REJECTED, PINNED_EVALS));
+}
+const PINNED_ACCEPTED: usize = 214;
+const PINNED_REJECTED: usize = 1;
+const PINNED_EVALS: usize = 1292;
+
+#[test]
+fn ballistic_touchdown_exact() {
+    // z(t) = z0 + v0 t − g t²/2 is a quadratic, which the fourth-order dense
+    // output reproduces exactly: the touchdown time is exact up to the
+    // event tolerance of 1e-12 s.
+    let (g, z0, v0): (f64, f64, f64) = (9.81, 1.1, 0.7);
+    let exact = (v0 + (v0 * v0 + 2.0 * g * z0).sqrt()) / g;
+    for &h_max in &[f64::INFINITY, 0.05] {
+        let mut ig = Dopri5::new(Options::new(1e-10, 1e-12));
+        let out = ig
+            .solve(&Ballistic { g }, 0.0, State::<2>::new(z0, v0), span(10.0, h_max), &mut ())
+            .unwrap();
+        assert_eq!(out.stop, Stop::Event(0));
+        assert!((out.t - exact).abs() <= 1e-12, "h_max {h_max}: {} vs {exact}", out.t);
+        // Reported on the far side of the crossing.
+        assert!(out.y[0] <= 0.0 && out.y[0] > -1e-11);
+    }
+}
+
+/// A guard that dips below zero for 20 ms, inside one 50 ms step (longer
+/// than the 12.5 ms between guard samples) of a
+/// system the step control would otherwise cross in one huge step.
+struct Dip;
+
+const DIP_EVENTS: [EventSpec; 2] = [
+    EventSpec::terminal(Direction::Falling).sampled(),
+    EventSpec::recorded(Direction::Either).sampled(),
+];
+const DIP_DOWN: f64 = 0.475;
+const DIP_UP: f64 = 0.495;
+
+impl System<1> for Dip {
+    fn rhs(&self, _t: f64, _y: &State<1>, dy: &mut State<1>) {
+        dy[0] = 1.0;
+    }
+    fn events(&self) -> &[EventSpec] {
+        &DIP_EVENTS
+    }
+    fn guards(&self, t: f64, _y: &State<1>, g: &mut [f64; MAX_EVENTS]) {
+        g[0] = (t - DIP_DOWN) * (t - DIP_UP);
+        g[1] = g[0];
+    }
+}
+
+#[derive(Default)]
+struct Record {
+    steps: Vec<(f64, f64)>,
+    events: Vec<(usize, f64)>,
+}
+
+impl<const N: usize> Observer<N> for Record {
+    fn step(&mut self, s: &Step<'_, N>) {
+        self.steps.push((s.t0(), s.t1()));
+    }
+    fn event(&mut self, i: usize, t: f64, _y: &State<N>) {
+        self.events.push((i, t));
+    }
+}
+
+#[test]
+fn double_crossing_inside_one_step() {
+    // Without the falling (terminal) guard: both crossings recorded.
+    struct Either;
+    impl System<1> for Either {
+        fn rhs(&self, _t: f64, _y: &State<1>, dy: &mut State<1>) {
+            dy[0] = 1.0;
+        }
+        fn events(&self) -> &[EventSpec] {
+            &DIP_EVENTS[1..]
+        }
+        fn guards(&self, t: f64, y: &State<1>, g: &mut [f64; MAX_EVENTS]) {
+            Dip.guards(t, y, g);
+        }
+    }
+    let mut ig = Dopri5::new(Options::new(1e-10, 1e-12));
+    let mut rec = Record::default();
+    let out = ig
+        .solve(&Either, 0.0, State::<1>::new(0.0), span(1.0, 0.05), &mut rec)
+        .unwrap();
+    assert_eq!(out.stop, Stop::End);
+    assert_eq!(rec.events.len(), 2, "{:?}", rec.events);
+    assert!((rec.events[0].1 - DIP_DOWN).abs() <= 1e-12);
+    assert!((rec.events[1].1 - DIP_UP).abs() <= 1e-12);
+    // Both crossings lie inside one accepted step.
+    assert!(rec
+        .steps
+        .iter()
+        .any(|&(a, b)| a < DIP_DOWN && DIP_UP < b));
+
+    // With it: the downward crossing stops the integration.
+    let mut ig = Dopri5::new(Options::new(1e-10, 1e-12));
+    let out = ig
+        .solve(&Dip, 0.0, State::<1>::new(0.0), span(1.0, 0.05), &mut ())
+        .unwrap();
+    assert_eq!(out.stop, Stop::Event(0));
+    assert!((out.t - DIP_DOWN).abs() <= 1e-12, "{}", out.t);
+    assert!((out.y[0] - DIP_DOWN).abs() <= 1e-12);
+}
+
+#[test]
+fn breakpoints_are_hit_exactly() {
+    let sys = Harmonic { omega: 1.0 };
+    let mut ig = Dopri5::new(Options::new(1e-8, 1e-10));
+    let mut rec = Record::default();
+    let bps = [0.123456789, 0.5];
+    ig.solve(
+        &sys,
+        0.0,
+        State::<2>::new(1.0, 0.0),
+        Span {
+            t_end: 1.0,
+            breakpoints: &bps,
+            h_max: f64::INFINITY,
+        },
+        &mut rec,
+    )
+    .unwrap();
+    for b in bps {
+        assert!(rec.steps.iter().any(|&(_, t1)| t1 == b), "breakpoint {b} not hit");
+    }
+}
