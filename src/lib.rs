@@ -3,6 +3,9 @@
 pub mod integrate;
 pub mod map;
 pub mod model;
+pub mod orbit;
 pub mod params;
+pub mod report;
+pub mod s2s;
 pub mod swing;
 pub mod thrust;

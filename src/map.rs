@@ -123,6 +123,8 @@ impl StepReport {
 pub struct PoincareMap {
     params: Params,
     integrator: Dopri5,
+    /// Right-hand-side evaluations over every step since the last reset.
+    work: usize,
 }
 
 /// Tracks the peak thrust over accepted steps and the peak compression.
@@ -160,6 +162,7 @@ impl PoincareMap {
                 error_components: crate::model::N_MECHANICS,
                 ..Options::new(params.rtol, params.atol)
             }),
+            work: 0,
         }
     }
 
@@ -168,9 +171,15 @@ impl PoincareMap {
         &self.params
     }
 
-    /// The touchdown height `z_g + l0 cos u` [m].
-    pub fn touchdown_height(&self, u: f64) -> f64 {
-        self.params.l0 * u.cos()
+    /// Right-hand-side evaluations of every step (failed ones included)
+    /// since construction or [`PoincareMap::reset_work`].
+    pub fn work(&self) -> usize {
+        self.work
+    }
+
+    /// Clears the work counter.
+    pub fn reset_work(&mut self) {
+        self.work = 0;
     }
 
     /// One step from `apex` with touchdown command `u` [rad] towards the
@@ -188,6 +197,18 @@ impl PoincareMap {
     }
 
     fn run<const M: usize>(&mut self, apex: Apex, u: f64, h_d: f64) -> Result<StepReport, MapError> {
+        self.integrator.reset_stats();
+        let out = self.run_phases::<M>(apex, u, h_d);
+        self.work += self.integrator.stats().rhs_evals;
+        out
+    }
+
+    fn run_phases<const M: usize>(
+        &mut self,
+        apex: Apex,
+        u: f64,
+        h_d: f64,
+    ) -> Result<StepReport, MapError> {
         for (name, value) in [("z", apex.z), ("xd", apex.xd), ("u", u), ("h_d", h_d)] {
             if !value.is_finite() {
                 return Err(MapError::NonFiniteInput { name, value });
@@ -202,7 +223,6 @@ impl PoincareMap {
         if apex.z <= z_td {
             return Err(MapError::ApexBelowTouchdown { z: apex.z, z_td });
         }
-        self.integrator.reset_stats();
         let mut y = State::<M>::zeros();
         y[ix::Z] = apex.z;
         y[ix::XD] = apex.xd;

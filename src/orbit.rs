@@ -1,0 +1,423 @@
+//! Periodic orbits (MODEL.md §6): the fixed points of the Poincaré map.
+//!
+//! For a request `(h_d, v_d)` find `(z*, u*)` with
+//!
+//! ```text
+//! r(z, u) = ( z' − z ,  xd' − v_d ) = 0,   (z', xd') = P(z, v_d, u; h_d)
+//! ```
+//!
+//! by Newton's method on a central-difference Jacobian with a backtracking
+//! line search on `‖r‖∞`, stopping at `‖r‖∞ ≤ 1e-9` (metres and metres per
+//! second mixed, as MODEL.md states it). The apex height is an unknown, so a
+//! request the thrust bounds cannot sustain shows honestly as `z* < h_d`.
+//!
+//! First guess: `z = h_d` and the neutral-point angle
+//! `u0 = asin(v_d T_s / (2 l0))`, `T_s = π sqrt(m/k)`. If Newton fails from
+//! there, or lands more than 1 cm off `h_d` (the map has spurious fixed
+//! points whose apex skims just above touchdown height), the solve is
+//! repeated by continuation in `v_d` out of the in-place orbit `u* = 0`.
+
+use crate::map::{Apex, MapError, PoincareMap, StepReport};
+use serde::Serialize;
+
+/// Residual max-norm at which Newton stops (MODEL.md §6).
+pub const RESIDUAL_TOL: f64 = 1e-9;
+
+/// An orbit whose apex misses `h_d` by more than this is flagged [m].
+pub const HEIGHT_WARN: f64 = 0.01;
+
+/// Finite-difference steps, for the Newton Jacobian and the S2S
+/// linearisation alike.
+///
+/// Central differences have truncation error `h² f'''/6` and rounding error
+/// `ε_f/h`, where `ε_f` is the accuracy of one map evaluation. With the
+/// integrator at `rtol = 1e-10`, `ε_f ≈ 1e-11`, and the error is smallest
+/// near `h = ∛(3 ε_f) ≈ 3e-4` scaled by the unknown's size; 1e-4 is used
+/// (step halving moves `A` and `B` by less than 1e-6 relative, which a test
+/// checks).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FdSteps {
+    /// Step in apex height [m].
+    pub z: f64,
+    /// Step in apex velocity [m/s].
+    pub v: f64,
+    /// Step in touchdown angle [rad].
+    pub u: f64,
+}
+
+impl Default for FdSteps {
+    fn default() -> Self {
+        FdSteps {
+            z: 1e-4,
+            v: 1e-4,
+            u: 1e-4,
+        }
+    }
+}
+
+impl FdSteps {
+    /// All steps scaled by `factor`.
+    pub fn scaled(self, factor: f64) -> FdSteps {
+        FdSteps {
+            z: self.z * factor,
+            v: self.v * factor,
+            u: self.u * factor,
+        }
+    }
+}
+
+/// Settings of the orbit solver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolverSettings {
+    /// Stop when `‖r‖∞` is at most this.
+    pub tol: f64,
+    /// Most Newton iterations.
+    pub max_iter: usize,
+    /// Finite-difference steps.
+    pub fd: FdSteps,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        SolverSettings {
+            tol: RESIDUAL_TOL,
+            max_iter: 40,
+            fd: FdSteps::default(),
+        }
+    }
+}
+
+/// A requested orbit: desired apex height and forward velocity.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct OrbitRequest {
+    /// Desired apex height `h_d` [m].
+    pub h_d: f64,
+    /// Desired apex forward velocity `v_d` [m/s].
+    pub v_d: f64,
+}
+
+/// Where Newton starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Guess {
+    /// `z = h_d`, `u = asin(v_d T_s / (2 l0))`, then continuation if needed.
+    NeutralPoint,
+    /// A given starting point (e.g. a neighbour's solution) [m], [rad].
+    At { z: f64, u: f64 },
+}
+
+/// Why Newton stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NewtonStop {
+    /// The residual reached the tolerance.
+    Converged,
+    /// The iteration limit was reached.
+    MaxIterations,
+    /// No step along the Newton direction reduced the residual.
+    LineSearchFailed,
+}
+
+/// Something about a converged orbit the user should know.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum OrbitWarning {
+    /// The apex is below `h_d` by more than 1 cm with the thrust at `F_max`:
+    /// the thrust bounds cannot sustain the request.
+    Unreachable { height_error: f64 },
+    /// The apex misses `h_d` by more than 1 cm without the thrust
+    /// saturating: likely a spurious fixed point.
+    Spurious { height_error: f64 },
+    /// The leg compresses beyond the stroke limit.
+    StrokeExceeded { max_compression: f64, s_max: f64 },
+}
+
+impl core::fmt::Display for OrbitWarning {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match *self {
+            OrbitWarning::Unreachable { height_error } => write!(
+                f,
+                "apex {:.4} m below the requested height with the thrust at its maximum: \
+                 the thrust bounds cannot sustain this height",
+                -height_error
+            ),
+            OrbitWarning::Spurious { height_error } => write!(
+                f,
+                "apex {height_error:+.4} m off the requested height although the thrust is not \
+                 saturated: likely a spurious fixed point"
+            ),
+            OrbitWarning::StrokeExceeded {
+                max_compression,
+                s_max,
+            } => write!(
+                f,
+                "peak compression {max_compression:.4} m exceeds the stroke limit s_max = {s_max} m"
+            ),
+        }
+    }
+}
+
+/// Why no orbit could be computed at all.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum OrbitError {
+    /// The request itself is not finite or not above the ground.
+    #[error("invalid orbit request: {what}")]
+    InvalidRequest { what: &'static str },
+    /// The conservative SLIP has dependent orbit equations.
+    #[error(
+        "the model is conservative (d = 0, f_min = f_max = 0): energy is conserved, so the two \
+         orbit equations are dependent and the Jacobian is singular; use `slipsearch map` for the \
+         canonical SLIP"
+    )]
+    Conservative,
+    /// The map fails at the first guess and at every continuation start.
+    #[error("the Poincaré map fails at the first guess z = {z} m, u = {u} rad: {source}")]
+    Map {
+        z: f64,
+        u: f64,
+        #[source]
+        source: MapError,
+    },
+    /// The Newton Jacobian is singular.
+    #[error("the orbit Jacobian is singular at z = {z} m, u = {u} rad (det = {det:e})")]
+    Singular { z: f64, u: f64, det: f64 },
+}
+
+/// A periodic orbit, or the best iterate when Newton did not converge.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Orbit {
+    /// The request.
+    pub request: OrbitRequest,
+    /// Whether `‖r‖∞ ≤ tol`.
+    pub converged: bool,
+    /// Why Newton stopped.
+    pub stop: NewtonStop,
+    /// Apex height of the orbit `z*` [m].
+    pub z_star: f64,
+    /// Touchdown angle of the orbit `u*` [rad].
+    pub u_star: f64,
+    /// `z* − h_d` [m].
+    pub height_error: f64,
+    /// `‖r(z*, u*)‖∞`.
+    pub residual: f64,
+    /// Newton iterations taken (over all attempts).
+    pub iterations: usize,
+    /// The full report of one step at `(z*, v_d, u*)`.
+    pub step: StepReport,
+    /// What the user should know.
+    pub warnings: Vec<OrbitWarning>,
+}
+
+impl Orbit {
+    /// The apex of the orbit.
+    pub fn apex(&self) -> Apex {
+        Apex {
+            z: self.z_star,
+            xd: self.request.v_d,
+        }
+    }
+}
+
+/// Finds the periodic orbit for `request`.
+pub fn solve(
+    map: &mut PoincareMap,
+    request: OrbitRequest,
+    guess: Guess,
+    settings: &SolverSettings,
+) -> Result<Orbit, OrbitError> {
+    let p = *map.params();
+    if !(request.h_d.is_finite() && request.v_d.is_finite()) {
+        return Err(OrbitError::InvalidRequest {
+            what: "height and velocity must be finite",
+        });
+    }
+    if request.h_d <= p.l0 {
+        return Err(OrbitError::InvalidRequest {
+            what: "the apex height must be above the leg length l0 (the touchdown height)",
+        });
+    }
+    if p.is_conservative() {
+        return Err(OrbitError::Conservative);
+    }
+    let (z0, u0) = match guess {
+        Guess::At { z, u } => (z, u),
+        Guess::NeutralPoint => (request.h_d, neutral_angle(&p, request.v_d)),
+    };
+    let first = newton(map, request, z0, u0, settings);
+    let good = |o: &Orbit| o.converged && o.height_error.abs() <= HEIGHT_WARN;
+    if matches!(&first, Ok(o) if good(o)) || guess != Guess::NeutralPoint || request.v_d == 0.0 {
+        return first;
+    }
+    // Continuation in v_d out of the in-place orbit.
+    let iterations_before = first.as_ref().map_or(0, |o| o.iterations);
+    match continuation(map, request, settings) {
+        Ok(mut o) if good(&o) || first.is_err() => {
+            o.iterations += iterations_before;
+            Ok(o)
+        }
+        _ => first,
+    }
+}
+
+/// The neutral-point touchdown angle `asin(v T_s / (2 l0))` [rad], clamped
+/// to a realistic leg angle.
+pub fn neutral_angle(p: &crate::params::Params, v: f64) -> f64 {
+    (v * p.stance_time() / (2.0 * p.l0)).clamp(-0.9, 0.9).asin()
+}
+
+/// Continuation from `v = 0` to `request.v_d` in steps of at most 0.1 m/s,
+/// each solve starting from the previous solution.
+fn continuation(
+    map: &mut PoincareMap,
+    request: OrbitRequest,
+    settings: &SolverSettings,
+) -> Result<Orbit, OrbitError> {
+    const DV: f64 = 0.1;
+    let n = (request.v_d.abs() / DV).ceil().max(1.0) as usize;
+    let mut at = OrbitRequest {
+        h_d: request.h_d,
+        v_d: 0.0,
+    };
+    let mut orbit = newton(map, at, request.h_d, 0.0, settings)?;
+    let mut iterations = orbit.iterations;
+    for i in 1..=n {
+        at.v_d = request.v_d * i as f64 / n as f64;
+        orbit = newton(map, at, orbit.z_star, orbit.u_star, settings)?;
+        iterations += orbit.iterations;
+        if !orbit.converged {
+            break;
+        }
+    }
+    orbit.iterations = iterations;
+    Ok(orbit)
+}
+
+/// The residual `r(z, u)` and the map's report there.
+fn residual(
+    map: &mut PoincareMap,
+    request: OrbitRequest,
+    z: f64,
+    u: f64,
+) -> Result<[f64; 2], MapError> {
+    let r = map.next_apex(
+        Apex {
+            z,
+            xd: request.v_d,
+        },
+        u,
+        request.h_d,
+    )?;
+    Ok([r.z_next - z, r.v_next - request.v_d])
+}
+
+fn max_norm(r: &[f64; 2]) -> f64 {
+    r[0].abs().max(r[1].abs())
+}
+
+/// Newton's method with a backtracking line search from `(z0, u0)`.
+fn newton(
+    map: &mut PoincareMap,
+    request: OrbitRequest,
+    z0: f64,
+    u0: f64,
+    settings: &SolverSettings,
+) -> Result<Orbit, OrbitError> {
+    let (mut z, mut u) = (z0, u0);
+    let mut r = residual(map, request, z, u).map_err(|source| OrbitError::Map { z, u, source })?;
+    let mut norm = max_norm(&r);
+    let mut iterations = 0;
+    let fd = settings.fd;
+    let stop = loop {
+        if norm <= settings.tol {
+            break NewtonStop::Converged;
+        }
+        if iterations >= settings.max_iter {
+            break NewtonStop::MaxIterations;
+        }
+        iterations += 1;
+        // Central-difference Jacobian of r with respect to (z, u).
+        let jac = (|| -> Result<[[f64; 2]; 2], MapError> {
+            let rzp = residual(map, request, z + fd.z, u)?;
+            let rzm = residual(map, request, z - fd.z, u)?;
+            let rup = residual(map, request, z, u + fd.u)?;
+            let rum = residual(map, request, z, u - fd.u)?;
+            Ok([
+                [
+                    (rzp[0] - rzm[0]) / (2.0 * fd.z),
+                    (rup[0] - rum[0]) / (2.0 * fd.u),
+                ],
+                [
+                    (rzp[1] - rzm[1]) / (2.0 * fd.z),
+                    (rup[1] - rum[1]) / (2.0 * fd.u),
+                ],
+            ])
+        })();
+        let Ok(jac) = jac else {
+            break NewtonStop::LineSearchFailed;
+        };
+        let det = jac[0][0] * jac[1][1] - jac[0][1] * jac[1][0];
+        let scale = (jac[0][0].abs() + jac[0][1].abs()) * (jac[1][0].abs() + jac[1][1].abs());
+        if !det.is_finite() || det.abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE) {
+            return Err(OrbitError::Singular { z, u, det });
+        }
+        let dz = -(jac[1][1] * r[0] - jac[0][1] * r[1]) / det;
+        let du = -(-jac[1][0] * r[0] + jac[0][0] * r[1]) / det;
+        // Backtracking: accept the first step that reduces ‖r‖∞ enough.
+        let mut alpha = 1.0;
+        let mut accepted = None;
+        for _ in 0..12 {
+            let (zt, ut) = (z + alpha * dz, u + alpha * du);
+            if let Ok(rt) = residual(map, request, zt, ut) {
+                let nt = max_norm(&rt);
+                if nt <= (1.0 - 1e-4 * alpha) * norm {
+                    accepted = Some((zt, ut, rt, nt));
+                    break;
+                }
+            }
+            alpha *= 0.5;
+        }
+        match accepted {
+            Some((zt, ut, rt, nt)) => {
+                (z, u, r, norm) = (zt, ut, rt, nt);
+            }
+            None => break NewtonStop::LineSearchFailed,
+        }
+    };
+    let step = map
+        .step(
+            Apex {
+                z,
+                xd: request.v_d,
+            },
+            u,
+            request.h_d,
+        )
+        .map_err(|source| OrbitError::Map { z, u, source })?;
+    let height_error = z - request.h_d;
+    let p = map.params();
+    let mut warnings = Vec::new();
+    if height_error.abs() > HEIGHT_WARN {
+        if height_error < 0.0 && step.peak_thrust >= p.f_max {
+            warnings.push(OrbitWarning::Unreachable { height_error });
+        } else {
+            warnings.push(OrbitWarning::Spurious { height_error });
+        }
+    }
+    if !step.stroke_ok {
+        warnings.push(OrbitWarning::StrokeExceeded {
+            max_compression: step.max_compression,
+            s_max: p.s_max,
+        });
+    }
+    Ok(Orbit {
+        request,
+        converged: stop == NewtonStop::Converged,
+        stop,
+        z_star: z,
+        u_star: u,
+        height_error,
+        residual: norm,
+        iterations,
+        step,
+        warnings,
+    })
+}

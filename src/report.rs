@@ -1,0 +1,288 @@
+//! What the command line prints: one orbit or one map step, as a readable
+//! summary or as one JSON object. Angles in JSON are radians.
+
+use crate::map::{Apex, StepReport};
+use crate::orbit::{Orbit, OrbitWarning};
+use crate::params::Params;
+use crate::s2s::{Complex, S2s};
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// One orbit with its S2S linearisation, flat, as `slipsearch orbit --json`
+/// prints it.
+#[derive(Clone, Debug, Serialize)]
+pub struct OrbitSummary {
+    /// Desired apex height [m].
+    pub h_d: f64,
+    /// Desired apex velocity [m/s].
+    pub v_d: f64,
+    /// Whether Newton met the residual tolerance.
+    pub converged: bool,
+    /// Why Newton stopped.
+    pub stop: crate::orbit::NewtonStop,
+    /// Apex height of the orbit [m].
+    pub z_star: f64,
+    /// Touchdown angle of the orbit [rad].
+    pub u_star: f64,
+    /// `z* − h_d` [m].
+    pub height_error: f64,
+    /// `‖r‖∞` at the returned point.
+    pub residual: f64,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// `A = ∂xd'/∂xd` (None when the linearisation failed).
+    #[serde(rename = "A")]
+    pub a: Option<f64>,
+    /// `B = ∂xd'/∂u` [m/s/rad].
+    #[serde(rename = "B")]
+    pub b: Option<f64>,
+    /// `K = −A/B` [rad/(m/s)].
+    #[serde(rename = "K")]
+    pub k: Option<f64>,
+    /// `Bz = ∂z'/∂u` [m/rad].
+    #[serde(rename = "Bz")]
+    pub bz: Option<f64>,
+    /// `J = ∂(z', xd')/∂(z, xd)`, row-major.
+    #[serde(rename = "J")]
+    pub j: Option<[[f64; 2]; 2]>,
+    /// Eigenvalues of `J` as `{re, im}`, the larger modulus first.
+    pub eigenvalues: Option<[Complex; 2]>,
+    /// Descent duration [s].
+    pub t_descent: f64,
+    /// Stance duration [s].
+    pub t_stance: f64,
+    /// Ascent duration [s].
+    pub t_ascent: f64,
+    /// Touchdown angle actually reached [rad].
+    pub theta_td: f64,
+    /// Liftoff angle [rad].
+    pub theta_lo: f64,
+    /// Peak leg compression [m].
+    pub max_compression: f64,
+    /// Whether the compression stays within `s_max`.
+    pub stroke_ok: bool,
+    /// Peak thrust [N].
+    pub peak_thrust: f64,
+    /// Thrust impulse over one step [N·s].
+    pub thrust_impulse: f64,
+    /// Thrust work over one step [J].
+    pub thrust_work: f64,
+    /// Damper dissipation over one step [J].
+    pub damper_work: f64,
+    /// Spring energy lost at liftoff [J].
+    pub spring_loss: f64,
+    /// Apex-to-apex distance [m].
+    pub step_length: f64,
+    /// Right-hand-side evaluations of the whole solve (Newton, report and
+    /// S2S).
+    pub rhs_evals: usize,
+    /// Warnings, as sentences.
+    pub warnings: Vec<String>,
+    /// Warnings, as data.
+    pub warning_kinds: Vec<OrbitWarning>,
+}
+
+impl OrbitSummary {
+    /// Flattens an orbit, its linearisation and the work it took.
+    pub fn new(orbit: &Orbit, s2s: Option<&S2s>, rhs_evals: usize) -> OrbitSummary {
+        let st = &orbit.step;
+        OrbitSummary {
+            h_d: orbit.request.h_d,
+            v_d: orbit.request.v_d,
+            converged: orbit.converged,
+            stop: orbit.stop,
+            z_star: orbit.z_star,
+            u_star: orbit.u_star,
+            height_error: orbit.height_error,
+            residual: orbit.residual,
+            iterations: orbit.iterations,
+            a: s2s.map(|s| s.a),
+            b: s2s.map(|s| s.b),
+            k: s2s.map(|s| s.k),
+            bz: s2s.map(|s| s.bz),
+            j: s2s.map(|s| s.j),
+            eigenvalues: s2s.map(|s| s.eigenvalues),
+            t_descent: st.t_descent,
+            t_stance: st.t_stance,
+            t_ascent: st.t_ascent,
+            theta_td: st.theta_td,
+            theta_lo: st.theta_lo,
+            max_compression: st.max_compression,
+            stroke_ok: st.stroke_ok,
+            peak_thrust: st.peak_thrust,
+            thrust_impulse: st.thrust_impulse,
+            thrust_work: st.thrust_work,
+            damper_work: st.damper_work,
+            spring_loss: st.spring_loss,
+            step_length: st.step_length,
+            rhs_evals,
+            warnings: orbit.warnings.iter().map(|w| w.to_string()).collect(),
+            warning_kinds: orbit.warnings.clone(),
+        }
+    }
+
+    /// The readable summary.
+    pub fn text(&self, params: &Params) -> String {
+        let mut s = String::new();
+        let status = if self.converged {
+            format!(
+                "converged in {} Newton iterations, residual {:.1e}",
+                self.iterations, self.residual
+            )
+        } else {
+            format!(
+                "NOT CONVERGED ({:?} after {} iterations, residual {:.1e}): best iterate shown",
+                self.stop, self.iterations, self.residual
+            )
+        };
+        let _ = writeln!(
+            s,
+            "periodic orbit for h_d = {} m, v_d = {} m/s: {status}",
+            self.h_d, self.v_d
+        );
+        let _ = writeln!(
+            s,
+            "  apex height      z*  = {:.9} m   (z* − h_d = {:+.3e} m)",
+            self.z_star, self.height_error
+        );
+        let _ = writeln!(
+            s,
+            "  touchdown angle  u*  = {:.9} rad ({:.5}°)",
+            self.u_star,
+            self.u_star.to_degrees()
+        );
+        match (self.a, self.b, self.k, self.bz, self.j, self.eigenvalues) {
+            (Some(a), Some(b), Some(k), Some(bz), Some(j), Some(e)) => {
+                let _ = writeln!(s, "  S2S              A   = {a:.7}");
+                let _ = writeln!(s, "                   B   = {b:.7} m/s/rad");
+                let _ = writeln!(s, "  deadbeat gain    K   = {k:.7} rad/(m/s)");
+                let _ = writeln!(s, "                   Bz  = {bz:.4e} m/rad");
+                let _ = writeln!(
+                    s,
+                    "  J = ∂(z',xd')/∂(z,xd) = [[{:.4e}, {:.4e}], [{:.4e}, {:.4e}]]",
+                    j[0][0], j[0][1], j[1][0], j[1][1]
+                );
+                let _ = writeln!(
+                    s,
+                    "  eigenvalues of J      = {}, {}",
+                    fmt_complex(e[0]),
+                    fmt_complex(e[1])
+                );
+            }
+            _ => {
+                let _ = writeln!(s, "  S2S              not available (linearisation failed)");
+            }
+        }
+        let _ = writeln!(
+            s,
+            "  phases           descent {:.4} s, stance {:.4} s, ascent {:.4} s",
+            self.t_descent, self.t_stance, self.t_ascent
+        );
+        let _ = writeln!(
+            s,
+            "  leg angles       touchdown {:.5} rad, liftoff {:.5} rad",
+            self.theta_td, self.theta_lo
+        );
+        let _ = writeln!(
+            s,
+            "  peak compression {:.5} m of {} m stroke ({})",
+            self.max_compression,
+            params.s_max,
+            if self.stroke_ok { "ok" } else { "EXCEEDED" }
+        );
+        let _ = writeln!(
+            s,
+            "  thrust           peak {:.4} N, impulse {:.5} N·s per step",
+            self.peak_thrust, self.thrust_impulse
+        );
+        let _ = writeln!(
+            s,
+            "  energy per step  thrust work {:.6} J = damper {:.6} J + leg spring {:.6} J",
+            self.thrust_work, self.damper_work, self.spring_loss
+        );
+        let _ = writeln!(s, "  step length      {:.5} m", self.step_length);
+        let _ = writeln!(s, "  work             {} right-hand-side evaluations", self.rhs_evals);
+        for w in &self.warnings {
+            let _ = writeln!(s, "warning: {w}");
+        }
+        s
+    }
+}
+
+fn fmt_complex(c: Complex) -> String {
+    if c.im == 0.0 {
+        format!("{:.7}", c.re)
+    } else {
+        format!("{:.7} {} {:.7}i", c.re, if c.im < 0.0 { '−' } else { '+' }, c.im.abs())
+    }
+}
+
+/// One map step, as `slipsearch map --json` prints it.
+#[derive(Clone, Debug, Serialize)]
+pub struct MapSummary {
+    /// Apex height in [m].
+    pub z: f64,
+    /// Apex velocity in [m/s].
+    pub v: f64,
+    /// Touchdown command [rad].
+    pub u: f64,
+    /// Desired apex height of the energy controller [m].
+    pub h_d: f64,
+    /// Everything the step reports (flattened).
+    #[serde(flatten)]
+    pub step: StepReport,
+}
+
+impl MapSummary {
+    /// The summary of one step from `apex` with command `u` towards `h_d`.
+    pub fn new(apex: Apex, u: f64, h_d: f64, step: StepReport) -> MapSummary {
+        MapSummary {
+            z: apex.z,
+            v: apex.xd,
+            u,
+            h_d,
+            step,
+        }
+    }
+
+    /// The readable summary.
+    pub fn text(&self, params: &Params) -> String {
+        let st = &self.step;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "one step from apex z = {} m, xd = {} m/s with u = {} rad ({:.4}°), h_d = {} m",
+            self.z,
+            self.v,
+            self.u,
+            self.u.to_degrees(),
+            self.h_d
+        );
+        let _ = writeln!(s, "  next apex        z' = {:.9} m, xd' = {:.9} m/s", st.z_next, st.v_next);
+        let _ = writeln!(
+            s,
+            "  phases           descent {:.4} s, stance {:.4} s, ascent {:.4} s",
+            st.t_descent, st.t_stance, st.t_ascent
+        );
+        let _ = writeln!(
+            s,
+            "  leg angles       touchdown {:.5} rad, liftoff {:.5} rad; foot at x = {:.5} m",
+            st.theta_td, st.theta_lo, st.foot_x
+        );
+        let _ = writeln!(
+            s,
+            "  peak compression {:.5} m of {} m stroke ({})",
+            st.max_compression,
+            params.s_max,
+            if st.stroke_ok { "ok" } else { "EXCEEDED" }
+        );
+        let _ = writeln!(
+            s,
+            "  thrust           peak {:.4} N, impulse {:.5} N·s",
+            st.peak_thrust, st.thrust_impulse
+        );
+        let _ = writeln!(s, "  step length      {:.5} m", st.step_length);
+        let _ = writeln!(s, "  work             {} right-hand-side evaluations", st.rhs_evals);
+        s
+    }
+}
