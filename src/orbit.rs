@@ -32,9 +32,9 @@ pub const HEIGHT_WARN: f64 = 0.01;
 /// Central differences have truncation error `h² f'''/6` and rounding error
 /// `ε_f/h`, where `ε_f` is the accuracy of one map evaluation. With the
 /// integrator at `rtol = 1e-10`, `ε_f ≈ 1e-11`, and the error is smallest
-/// near `h = ∛(3 ε_f) ≈ 3e-4` scaled by the unknown's size; 1e-4 is used
-/// (step halving moves `A` and `B` by less than 1e-6 relative, which a test
-/// checks).
+/// near `h = ∛(3 ε_f) ≈ 3e-4` times the unknown's scale (order one here);
+/// 2e-4 is used. Halving the steps moves `A` and `B` by less than 1e-6
+/// relative (a test checks it), well below the seven digits printed.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct FdSteps {
     /// Step in apex height [m].
@@ -48,9 +48,9 @@ pub struct FdSteps {
 impl Default for FdSteps {
     fn default() -> Self {
         FdSteps {
-            z: 1e-4,
-            v: 1e-4,
-            u: 1e-4,
+            z: 2e-4,
+            v: 2e-4,
+            u: 2e-4,
         }
     }
 }

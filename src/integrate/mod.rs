@@ -471,9 +471,13 @@ impl Dopri5 {
         h_max: f64,
     ) -> Result<f64, IntegrateError> {
         let (rtol, atol) = (self.opts.rtol, self.opts.atol);
+        let n_err = self.opts.error_components.min(N);
         let sc = y.map(|v| atol + rtol * v.abs());
-        let dnf = f.component_div(&sc).norm_squared();
-        let dny = y.component_div(&sc).norm_squared();
+        let norm2 = |v: &State<N>| -> f64 {
+            (0..n_err).map(|i| (v[i] / sc[i]).powi(2)).sum()
+        };
+        let dnf = norm2(f);
+        let dny = norm2(y);
         if !(dnf.is_finite() && dny.is_finite()) {
             return Err(IntegrateError::NonFinite { t });
         }
@@ -485,7 +489,7 @@ impl Dopri5 {
         h = h.min(h_max);
         let mut f1 = State::<N>::zeros();
         self.eval(sys, t + h, &(y + f * h), &mut f1);
-        let der2 = (f1 - f).component_div(&sc).norm() / h;
+        let der2 = norm2(&(f1 - f)).sqrt() / h;
         let der12 = der2.max(dnf.sqrt());
         let h1 = if der12 <= 1e-15 {
             (h * 1e-3).max(1e-6)

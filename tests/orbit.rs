@@ -1,0 +1,233 @@
+//! Periodic orbits and their S2S linearisation against physical invariants
+//! and independent computations.
+
+use slipsearch::map::{Apex, MapError, PoincareMap};
+use slipsearch::model::Phase;
+use slipsearch::orbit::{self, FdSteps, Guess, Orbit, OrbitError, OrbitRequest, SolverSettings};
+use slipsearch::params::Params;
+use slipsearch::s2s::{self, S2s};
+
+fn solve_with(params: Params, h_d: f64, v_d: f64) -> (Orbit, S2s) {
+    let mut map = PoincareMap::new(params);
+    let o = orbit::solve(
+        &mut map,
+        OrbitRequest { h_d, v_d },
+        Guess::NeutralPoint,
+        &SolverSettings::default(),
+    )
+    .expect("orbit");
+    assert!(o.converged, "h_d {h_d} v_d {v_d}: {o:?}");
+    let s = s2s::linearize(&mut map, &o, FdSteps::default()).expect("s2s");
+    (o, s)
+}
+
+fn solve(h_d: f64, v_d: f64) -> (Orbit, S2s) {
+    solve_with(Params::pogox(), h_d, v_d)
+}
+
+/// The paper's hardware target: 1.1 m apex at 0.5 m/s.
+#[test]
+fn orbit_is_a_fixed_point_of_the_map() {
+    let (o, s) = solve(1.1, 0.5);
+    assert!(o.residual <= 1e-9);
+    // Re-evaluate the map independently of the solver at the orbit.
+    let mut map = PoincareMap::new(Params::pogox());
+    let r = map.step(o.apex(), o.u_star, 1.1).unwrap();
+    assert!((r.z_next - o.z_star).abs() <= 1e-9);
+    assert!((r.v_next - 0.5).abs() <= 1e-9);
+    // The energy controller holds the apex within 1 cm of h_d.
+    assert!(o.height_error.abs() < 0.01, "{}", o.height_error);
+    assert!(o.warnings.is_empty(), "{:?}", o.warnings);
+    // MODEL.md §7: velocity eigenvalue ≈ A > 1 (open-loop unstable), the
+    // height eigenvalue ≈ 0 under the energy controller.
+    assert!(s.a > 1.0, "A = {}", s.a);
+    assert!((s.eigenvalues[0].re - s.a).abs() < 1e-3 * s.a);
+    assert!(s.eigenvalues[1].re.abs() < 1e-3);
+    assert_eq!(s.k, -s.a / s.b);
+    // Deadbeat: A + B K = 0.
+    assert!((s.a + s.b * s.k).abs() < 1e-12);
+}
+
+/// Over one periodic step the thrust's work equals the damper's dissipation
+/// plus the spring energy ½ k s_lo² left in the massless leg at liftoff
+/// (MODEL.md §3), to 1e-6 relative.
+#[test]
+fn energy_balance_on_periodic_orbits() {
+    for &(h, v) in &[(1.1, 0.5), (0.8, 0.0), (1.3, -1.0)] {
+        let (o, _) = solve(h, v);
+        let st = &o.step;
+        let lost = st.damper_work + st.spring_loss;
+        let rel = (st.thrust_work - lost).abs() / st.thrust_work;
+        assert!(rel < 1e-6, "h {h} v {v}: W_t {} vs {lost} ({rel:e})", st.thrust_work);
+        // The spring energy is really there: the leg is compressed at liftoff.
+        assert!(st.s_lo > 0.0);
+    }
+}
+
+/// Mirror symmetry x → −x: u*(−v) = −u*(v), z* equal, A, B and K equal.
+#[test]
+fn mirror_symmetry() {
+    for &v in &[0.3, 1.0] {
+        let (p, sp) = solve(1.1, v);
+        let (m, sm) = solve(1.1, -v);
+        assert!((p.u_star + m.u_star).abs() < 1e-10, "{} {}", p.u_star, m.u_star);
+        assert!((p.z_star - m.z_star).abs() < 1e-10);
+        assert!((sp.a - sm.a).abs() < 1e-6 * sp.a.abs());
+        assert!((sp.b - sm.b).abs() < 1e-6 * sp.b.abs());
+        assert!((sp.k - sm.k).abs() < 1e-6 * sp.k.abs());
+        assert!((sp.bz + sm.bz).abs() < 1e-6 + 1e-4 * sp.bz.abs());
+    }
+}
+
+/// Hopping in place has the symmetric solution u* = 0.
+#[test]
+fn in_place_orbit_is_symmetric() {
+    let (o, s) = solve(1.1, 0.0);
+    assert_eq!(o.u_star, 0.0);
+    assert_eq!(o.step.v_next, 0.0);
+    assert!(o.step.step_length.abs() < 1e-15);
+    // J is block-diagonal at the symmetric orbit: height and velocity
+    // decouple.
+    assert!(s.j[0][1].abs() < 1e-6 && s.j[1][0].abs() < 1e-6, "{:?}", s.j);
+}
+
+/// The orbit is converged in the integration tolerance: 100× tighter rtol
+/// moves u* by less than 1e-8.
+#[test]
+fn tighter_tolerance_moves_u_star_little() {
+    let (o, _) = solve(1.1, 0.5);
+    let mut tight = Params::pogox();
+    tight.rtol = 1e-12;
+    tight.atol = 1e-14;
+    let (t, _) = solve_with(tight, 1.1, 0.5);
+    assert!((o.u_star - t.u_star).abs() < 1e-8, "{} vs {}", o.u_star, t.u_star);
+    assert!((o.z_star - t.z_star).abs() < 1e-8);
+}
+
+/// Halving the finite-difference steps moves A and B by less than 1e-6
+/// relative, far below the digits printed.
+#[test]
+fn fd_step_halving() {
+    for &(h, v) in &[(1.1, 0.5), (0.9, -1.2)] {
+        let (o, s) = solve(h, v);
+        let mut map = PoincareMap::new(Params::pogox());
+        let half = s2s::linearize(&mut map, &o, FdSteps::default().scaled(0.5)).unwrap();
+        for (name, a, b) in [("A", s.a, half.a), ("B", s.b, half.b), ("K", s.k, half.k)] {
+            let rel = (a - b).abs() / a.abs();
+            assert!(rel < 1e-6, "h {h} v {v}: {name} {a} vs {b} ({rel:e})");
+        }
+    }
+}
+
+/// The neutral-point guess and continuation from the in-place orbit agree.
+#[test]
+fn continuation_agrees_with_neutral_point_guess() {
+    let (o, _) = solve(1.1, 1.0);
+    let mut map = PoincareMap::new(Params::pogox());
+    let settings = SolverSettings::default();
+    let mut at = orbit::solve(
+        &mut map,
+        OrbitRequest { h_d: 1.1, v_d: 0.0 },
+        Guess::NeutralPoint,
+        &settings,
+    )
+    .unwrap();
+    for i in 1..=10 {
+        at = orbit::solve(
+            &mut map,
+            OrbitRequest {
+                h_d: 1.1,
+                v_d: 0.1 * i as f64,
+            },
+            Guess::At {
+                z: at.z_star,
+                u: at.u_star,
+            },
+            &settings,
+        )
+        .unwrap();
+        assert!(at.converged);
+    }
+    assert!((at.u_star - o.u_star).abs() < 1e-9);
+}
+
+#[test]
+fn unreachable_height_is_flagged() {
+    // With F_max = 18 N the thrust's surplus over F_min cannot replace what
+    // the damper takes at 1.1 m: the hop decays towards the touchdown height
+    // and the result says so instead of claiming a 1.1 m orbit.
+    let mut p = Params::pogox();
+    p.f_max = 18.0;
+    let mut map = PoincareMap::new(p);
+    let o = orbit::solve(
+        &mut map,
+        OrbitRequest { h_d: 1.1, v_d: 0.0 },
+        Guess::NeutralPoint,
+        &SolverSettings::default(),
+    )
+    .unwrap();
+    assert!(o.height_error < -0.01, "{}", o.height_error);
+    assert!(
+        matches!(o.warnings.first(), Some(orbit::OrbitWarning::Unreachable { .. })),
+        "{:?}",
+        o.warnings
+    );
+}
+
+#[test]
+fn conservative_model_is_detected() {
+    let mut p = Params::pogox();
+    p.d = 0.0;
+    p.f_min = 0.0;
+    p.f_max = 0.0;
+    let mut map = PoincareMap::new(p);
+    let e = orbit::solve(
+        &mut map,
+        OrbitRequest { h_d: 1.1, v_d: 0.5 },
+        Guess::NeutralPoint,
+        &SolverSettings::default(),
+    )
+    .unwrap_err();
+    assert_eq!(e, OrbitError::Conservative);
+}
+
+#[test]
+fn map_failures_are_typed() {
+    let mut map = PoincareMap::new(Params::pogox());
+    // Apex below touchdown height.
+    let e = map.step(Apex { z: 0.3, xd: 0.0 }, 0.0, 1.1).unwrap_err();
+    assert!(matches!(e, MapError::ApexBelowTouchdown { z_td, .. } if z_td == 0.35));
+    // A fall of 300 m takes longer than 10 s at g_e = 3.71 m/s².
+    let e = map.step(Apex { z: 300.0, xd: 0.0 }, 0.0, 300.0).unwrap_err();
+    assert_eq!(e, MapError::PhaseTimeout { phase: Phase::Descent });
+    // A soft leg lets the mass reach the ground.
+    let mut soft = Params::pogox();
+    soft.k = 20.0;
+    let e = PoincareMap::new(soft)
+        .step(Apex { z: 1.1, xd: 0.0 }, 0.0, 1.1)
+        .unwrap_err();
+    assert!(matches!(e, MapError::MassHitGround { phase: Phase::Stance, .. }), "{e:?}");
+    // Non-finite input and a leg beyond horizontal.
+    assert!(matches!(
+        map.step(Apex { z: f64::NAN, xd: 0.0 }, 0.0, 1.1),
+        Err(MapError::NonFiniteInput { name: "z", .. })
+    ));
+    assert!(matches!(
+        map.step(Apex { z: 1.1, xd: 0.0 }, 1.6, 1.1),
+        Err(MapError::AngleOutOfRange { .. })
+    ));
+}
+
+/// Pinned work of one map step at the default tolerances, so that a change
+/// to the integrator or the model that costs evaluations shows.
+#[test]
+fn map_work_pinned() {
+    let mut map = PoincareMap::new(Params::pogox());
+    let r = map.step(Apex { z: 1.1, xd: 0.5 }, 0.036, 1.1).unwrap();
+    let fast = map.next_apex(Apex { z: 1.1, xd: 0.5 }, 0.036, 1.1).unwrap();
+    // The quadratures take no part in step control: the same trajectory.
+    assert_eq!((r.z_next, r.v_next), (fast.z_next, fast.v_next));
+    assert_eq!(r.rhs_evals, fast.rhs_evals);
+    assert_eq!(r.rhs_evals, PINNED_MAP_EVALS);
+}
+const PINNED_MAP_EVALS: usize = 1802;
