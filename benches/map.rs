@@ -1,1 +1,71 @@
-fn main() {}
+//! Benchmarks of the core: one map evaluation and one orbit with its S2S
+//! Jacobians, at the default (`pogox`) parameters and tolerances.
+//!
+//! Run with `cargo bench --bench map`. Each figure is the median (with the
+//! 10th and 90th percentiles) of repeated timed batches after a warm-up.
+
+use slipsearch::map::{Apex, PoincareMap};
+use slipsearch::orbit::{self, Guess, OrbitRequest, SolverSettings};
+use slipsearch::params::Params;
+use slipsearch::s2s;
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+/// Times `f` in batches of `batch` calls for about `budget`, after a
+/// warm-up, and prints the median, p10 and p90 time per call.
+fn bench(name: &str, batch: usize, budget: Duration, mut f: impl FnMut()) {
+    let warm = Instant::now();
+    while warm.elapsed() < budget / 5 {
+        f();
+    }
+    let mut samples = Vec::new();
+    let start = Instant::now();
+    while start.elapsed() < budget || samples.len() < 11 {
+        let t = Instant::now();
+        for _ in 0..batch {
+            f();
+        }
+        samples.push(t.elapsed().as_secs_f64() / batch as f64);
+    }
+    samples.sort_by(f64::total_cmp);
+    let q = |p: f64| samples[((samples.len() - 1) as f64 * p).round() as usize];
+    println!(
+        "{name:<32} median {:>9.2} µs   p10 {:>9.2} µs   p90 {:>9.2} µs   ({} batches of {batch})",
+        q(0.5) * 1e6,
+        q(0.1) * 1e6,
+        q(0.9) * 1e6,
+        samples.len()
+    );
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; a filter argument selects benchmarks.
+    let filter: Option<String> = std::env::args().skip(1).find(|a| !a.starts_with('-'));
+    let run = |name: &str| filter.as_deref().is_none_or(|f| name.contains(f));
+    let budget = Duration::from_secs(3);
+    let apex = Apex { z: 1.1, xd: 0.5 };
+    let u = 0.036;
+
+    if run("map_step") {
+        let mut map = PoincareMap::new(Params::pogox());
+        bench("map_step (full report)", 200, budget, || {
+            black_box(map.step(black_box(apex), u, 1.1).unwrap());
+        });
+    }
+    if run("map_next_apex") {
+        let mut map = PoincareMap::new(Params::pogox());
+        bench("map_next_apex", 200, budget, || {
+            black_box(map.next_apex(black_box(apex), u, 1.1).unwrap());
+        });
+    }
+    if run("orbit_s2s") {
+        let mut map = PoincareMap::new(Params::pogox());
+        let settings = SolverSettings::default();
+        let request = OrbitRequest { h_d: 1.1, v_d: 0.5 };
+        bench("orbit_s2s (orbit + A, B, K, J)", 10, budget, || {
+            let o =
+                orbit::solve(&mut map, black_box(request), Guess::NeutralPoint, &settings).unwrap();
+            black_box(s2s::linearize(&mut map, &o, settings.fd).unwrap());
+        });
+    }
+}

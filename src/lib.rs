@@ -1,5 +1,6 @@
 //! slipsearch: periodic hopping orbits and step-to-step gains for the
 //! energy-controlled damped SLIP (PogoX).
+pub mod canonical;
 pub mod integrate;
 pub mod map;
 pub mod model;

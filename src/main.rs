@@ -85,8 +85,11 @@ struct ModelArgs {
 enum Failure {
     /// Bad input: exit code 2.
     Input(String),
-    /// A solve or model that failed: exit code 1.
+    /// A solve or model that failed, or output that could not be written:
+    /// exit code 1.
     Solve(String),
+    /// The reader of standard output went away: stop quietly.
+    BrokenPipe,
 }
 
 fn main() -> ExitCode {
@@ -112,7 +115,21 @@ fn main() -> ExitCode {
             eprintln!("error: {msg}");
             ExitCode::from(1)
         }
+        Err(Failure::BrokenPipe) => ExitCode::SUCCESS,
     }
+}
+
+/// Writes `text` to standard output without panicking when it is closed or
+/// full.
+fn emit(text: &str) -> Result<(), Failure> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .map_err(|e| match e.kind() {
+            std::io::ErrorKind::BrokenPipe => Failure::BrokenPipe,
+            _ => Failure::Solve(format!("cannot write to standard output: {e}")),
+        })
 }
 
 fn params(args: &ParamArgs) -> Result<Params, Failure> {
@@ -123,21 +140,23 @@ fn finite(name: &str, value: f64) -> Result<f64, Failure> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(Failure::Input(format!("--{name} must be a finite number, got {value}")))
+        Err(Failure::Input(format!(
+            "--{name} must be a finite number, got {value}"
+        )))
     }
 }
 
 fn print_json<T: serde::Serialize>(value: &T) -> Result<(), Failure> {
     let text = serde_json::to_string_pretty(value)
         .map_err(|e| Failure::Solve(format!("cannot write JSON: {e}")))?;
-    println!("{text}");
-    Ok(())
+    emit(&text)?;
+    emit("\n")
 }
 
 fn run(command: Command) -> Result<ExitCode, Failure> {
     match command {
         Command::Params { model } => {
-            print!("{}", params(&model)?.to_toml());
+            emit(&params(&model)?.to_toml())?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Orbit { height, vel, model } => {
@@ -148,19 +167,24 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             };
             if request.h_d <= p.l0 {
                 return Err(Failure::Input(format!(
-                    "--height {} m is not above the touchdown height: the apex must be higher than \
-                     the leg length l0 = {} m",
+                    "--height {:?} m is not above the touchdown height: the apex must be higher \
+                     than the leg length l0 = {} m",
                     request.h_d, p.l0
                 )));
             }
             let mut map = PoincareMap::new(p);
-            let orbit = orbit::solve(&mut map, request, Guess::NeutralPoint, &SolverSettings::default())
-                .map_err(|e| match e {
-                    OrbitError::InvalidRequest { .. } | OrbitError::Conservative => {
-                        Failure::Input(e.to_string())
-                    }
-                    _ => Failure::Solve(e.to_string()),
-                })?;
+            let orbit = orbit::solve(
+                &mut map,
+                request,
+                Guess::NeutralPoint,
+                &SolverSettings::default(),
+            )
+            .map_err(|e| match e {
+                OrbitError::InvalidRequest { .. } | OrbitError::Conservative => {
+                    Failure::Input(e.to_string())
+                }
+                _ => Failure::Solve(e.to_string()),
+            })?;
             let lin = s2s::linearize(&mut map, &orbit, SolverSettings::default().fd);
             if let Err(e) = &lin {
                 eprintln!("warning: S2S linearisation failed: {e}");
@@ -169,7 +193,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             if model.json {
                 print_json(&summary)?;
             } else {
-                print!("{}", summary.text(&p));
+                emit(&summary.text(&p))?;
             }
             for w in &summary.warnings {
                 if model.json {
@@ -217,7 +241,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             if model.json {
                 print_json(&summary)?;
             } else {
-                print!("{}", summary.text(&p));
+                emit(&summary.text(&p))?;
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -8,7 +8,9 @@
 //! stance and ascent through the one integrator, the phases handing the
 //! state on at their events. Time starts at 0 at apex `k`, `x` at 0.
 
-use crate::integrate::{Dopri5, IntegrateError, Observer, Options, Span, State, Step, Stop, System};
+use crate::integrate::{
+    Dopri5, IntegrateError, Observer, Options, Span, State, Step, Stop, System,
+};
 use crate::model::{ix, Flight, LegSwing, Phase, Stance, GROUND, N, N_MECHANICS, PEAK_COMPRESSION};
 use crate::params::Params;
 use serde::Serialize;
@@ -34,20 +36,20 @@ pub struct Apex {
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum MapError {
     /// A map input is NaN or infinite.
-    #[error("map input `{name}` is not finite ({value})")]
+    #[error("map input `{name}` is not finite ({value:?})")]
     NonFiniteInput { name: &'static str, value: f64 },
     /// The touchdown command puts the foot at or beyond horizontal.
-    #[error("touchdown angle {u} rad is not within (−π/2, π/2)")]
+    #[error("touchdown angle {u:?} rad is not within (−π/2, π/2)")]
     AngleOutOfRange { u: f64 },
     /// The apex is at or below the touchdown height: the leg would start in
     /// the ground.
-    #[error("apex height {z} m is at or below the touchdown height l0 cos u = {z_td} m")]
+    #[error("apex height {z:?} m is at or below the touchdown height l0 cos u = {z_td:?} m")]
     ApexBelowTouchdown { z: f64, z_td: f64 },
     /// The mass itself reached the ground.
-    #[error("the mass reached the ground in {phase} at t = {t} s")]
+    #[error("the mass reached the ground in {phase} at t = {t:?} s")]
     MassHitGround { phase: Phase, t: f64 },
     /// The robot leaves the ground moving down or not at all.
-    #[error("liftoff with vertical velocity {zd_lo} m/s ≤ 0: no ascent")]
+    #[error("liftoff with vertical velocity {zd_lo:?} m/s ≤ 0: no ascent")]
     NoAscent { zd_lo: f64 },
     /// A phase lasted longer than [`PHASE_TIMEOUT`].
     #[error("{phase} lasted longer than {PHASE_TIMEOUT} s")]
@@ -196,7 +198,12 @@ impl PoincareMap {
         self.run::<N_MECHANICS>(apex, u, h_d)
     }
 
-    fn run<const M: usize>(&mut self, apex: Apex, u: f64, h_d: f64) -> Result<StepReport, MapError> {
+    fn run<const M: usize>(
+        &mut self,
+        apex: Apex,
+        u: f64,
+        h_d: f64,
+    ) -> Result<StepReport, MapError> {
         self.integrator.reset_stats();
         let out = self.run_phases::<M>(apex, u, h_d);
         self.work += self.integrator.stats().rhs_evals;

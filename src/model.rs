@@ -18,7 +18,7 @@
 
 use crate::integrate::{Direction, EventSpec, State, System, MAX_EVENTS};
 use crate::params::Params;
-use crate::swing::{Bezier, Swing};
+use crate::swing::{self, Bezier, Swing};
 use crate::thrust::EnergyShaping;
 
 /// Size of the planar state, quadratures included.
@@ -106,7 +106,7 @@ impl LegSwing {
         LegSwing {
             from,
             to,
-            sin_cos_to: to.sin_cos(),
+            sin_cos_to: swing::sin_cos(to),
             t0,
             duration,
             bezier,
@@ -166,7 +166,7 @@ impl LegSwing {
         if self.from == self.to || t >= self.t0 + self.duration {
             return self.sin_cos_to;
         }
-        self.angle(t).sin_cos()
+        swing::sin_cos(self.angle(t))
     }
 
     /// The time the swing ends [s], where the right-hand side is not smooth;
@@ -185,8 +185,8 @@ pub struct Flight {
     pub leg: LegSwing,
     /// The energy controller (with `F_ref = F_min`).
     pub energy: EnergyShaping,
-    /// Mass [kg], gravity [m/s²], rest length [m].
-    m: f64,
+    /// `1/m` [1/kg], gravity [m/s²], rest length [m].
+    inv_m: f64,
     g: f64,
     l0: f64,
     /// Ground height [m].
@@ -215,7 +215,7 @@ impl Flight {
             phase,
             leg,
             energy: energy_shaping(params, h_d),
-            m: params.m,
+            inv_m: 1.0 / params.m,
             g: params.g,
             l0: params.l0,
             z_g,
@@ -226,7 +226,8 @@ impl Flight {
     #[inline]
     pub fn thrust<const M: usize>(&self, t: f64, y: &State<M>) -> f64 {
         let (_, c) = self.leg.sin_cos(t);
-        self.energy.thrust(y[ix::Z], y[ix::ZD], c, self.energy.f_min)
+        self.energy
+            .thrust(y[ix::Z], y[ix::ZD], c, self.energy.f_min)
     }
 }
 
@@ -248,7 +249,12 @@ pub fn energy_shaping(params: &Params, h_d: f64) -> EnergyShaping {
 /// Writes the quadratures when the state carries them (`M = N`); a state of
 /// `N_MECHANICS` components integrates the mechanics alone.
 #[inline]
-fn quadratures<const M: usize>(dy: &mut State<M>, thrust: f64, thrust_power: f64, damper_power: f64) {
+fn quadratures<const M: usize>(
+    dy: &mut State<M>,
+    thrust: f64,
+    thrust_power: f64,
+    damper_power: f64,
+) {
     if M > N_MECHANICS {
         dy[ix::IMPULSE] = thrust;
         dy[ix::THRUST_WORK] = thrust_power;
@@ -264,8 +270,9 @@ impl<const M: usize> System<M> for Flight {
         let f = self.energy.thrust(y[ix::Z], zd, c, self.energy.f_min);
         dy[ix::X] = xd;
         dy[ix::Z] = zd;
-        dy[ix::XD] = -f * s / self.m;
-        dy[ix::ZD] = f * c / self.m - self.g;
+        let a = f * self.inv_m;
+        dy[ix::XD] = -a * s;
+        dy[ix::ZD] = a * c - self.g;
         quadratures(dy, f, f * (c * zd - s * xd), 0.0);
     }
 
@@ -291,7 +298,7 @@ impl<const M: usize> System<M> for Flight {
 pub struct Stance {
     /// Foot position `(x_f, z_f)` [m].
     pub foot: [f64; 2],
-    m: f64,
+    inv_m: f64,
     g: f64,
     k: f64,
     d: f64,
@@ -325,7 +332,7 @@ impl Stance {
     pub fn new(params: &Params, foot: [f64; 2]) -> Stance {
         Stance {
             foot,
-            m: params.m,
+            inv_m: 1.0 / params.m,
             g: params.g,
             k: params.k,
             d: params.d,
@@ -340,7 +347,8 @@ impl Stance {
         let rx = y[ix::X] - self.foot[0];
         let rz = y[ix::Z] - self.foot[1];
         let l = (rx * rx + rz * rz).sqrt();
-        let e = [rx / l, rz / l];
+        let inv_l = 1.0 / l;
+        let e = [rx * inv_l, rz * inv_l];
         let rate = e[0] * y[ix::XD] + e[1] * y[ix::ZD];
         LegState {
             length: l,
@@ -360,7 +368,7 @@ impl<const M: usize> System<M> for Stance {
     #[inline]
     fn rhs(&self, _t: f64, y: &State<M>, dy: &mut State<M>) {
         let leg = self.leg(y);
-        let a = (leg.force + self.f_min) / self.m;
+        let a = (leg.force + self.f_min) * self.inv_m;
         dy[ix::X] = y[ix::XD];
         dy[ix::Z] = y[ix::ZD];
         dy[ix::XD] = a * leg.e[0];

@@ -170,7 +170,7 @@ pub enum OrbitError {
     )]
     Conservative,
     /// The map fails at the first guess and at every continuation start.
-    #[error("the Poincaré map fails at the first guess z = {z} m, u = {u} rad: {source}")]
+    #[error("the Poincaré map fails at the first guess z = {z:?} m, u = {u:?} rad: {source}")]
     Map {
         z: f64,
         u: f64,
@@ -178,7 +178,7 @@ pub enum OrbitError {
         source: MapError,
     },
     /// The Newton Jacobian is singular.
-    #[error("the orbit Jacobian is singular at z = {z} m, u = {u} rad (det = {det:e})")]
+    #[error("the orbit Jacobian is singular at z = {z:?} m, u = {u:?} rad (det = {det:e})")]
     Singular { z: f64, u: f64, det: f64 },
 }
 
@@ -298,14 +298,7 @@ fn residual(
     z: f64,
     u: f64,
 ) -> Result<[f64; 2], MapError> {
-    let r = map.next_apex(
-        Apex {
-            z,
-            xd: request.v_d,
-        },
-        u,
-        request.h_d,
-    )?;
+    let r = map.next_apex(Apex { z, xd: request.v_d }, u, request.h_d)?;
     Ok([r.z_next - z, r.v_next - request.v_d])
 }
 
@@ -383,14 +376,7 @@ fn newton(
         }
     };
     let step = map
-        .step(
-            Apex {
-                z,
-                xd: request.v_d,
-            },
-            u,
-            request.h_d,
-        )
+        .step(Apex { z, xd: request.v_d }, u, request.h_d)
         .map_err(|source| OrbitError::Map { z, u, source })?;
     let height_error = z - request.h_d;
     let p = map.params();

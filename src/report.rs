@@ -201,7 +201,11 @@ impl OrbitSummary {
             self.thrust_work, self.damper_work, self.spring_loss
         );
         let _ = writeln!(s, "  step length      {:.5} m", self.step_length);
-        let _ = writeln!(s, "  work             {} right-hand-side evaluations", self.rhs_evals);
+        let _ = writeln!(
+            s,
+            "  work             {} right-hand-side evaluations",
+            self.rhs_evals
+        );
         for w in &self.warnings {
             let _ = writeln!(s, "warning: {w}");
         }
@@ -213,7 +217,12 @@ fn fmt_complex(c: Complex) -> String {
     if c.im == 0.0 {
         format!("{:.7}", c.re)
     } else {
-        format!("{:.7} {} {:.7}i", c.re, if c.im < 0.0 { '−' } else { '+' }, c.im.abs())
+        format!(
+            "{:.7} {} {:.7}i",
+            c.re,
+            if c.im < 0.0 { '−' } else { '+' },
+            c.im.abs()
+        )
     }
 }
 
@@ -258,7 +267,11 @@ impl MapSummary {
             self.u.to_degrees(),
             self.h_d
         );
-        let _ = writeln!(s, "  next apex        z' = {:.9} m, xd' = {:.9} m/s", st.z_next, st.v_next);
+        let _ = writeln!(
+            s,
+            "  next apex        z' = {:.9} m, xd' = {:.9} m/s",
+            st.z_next, st.v_next
+        );
         let _ = writeln!(
             s,
             "  phases           descent {:.4} s, stance {:.4} s, ascent {:.4} s",
@@ -282,7 +295,11 @@ impl MapSummary {
             st.peak_thrust, st.thrust_impulse
         );
         let _ = writeln!(s, "  step length      {:.5} m", st.step_length);
-        let _ = writeln!(s, "  work             {} right-hand-side evaluations", st.rhs_evals);
+        let _ = writeln!(
+            s,
+            "  work             {} right-hand-side evaluations",
+            st.rhs_evals
+        );
         s
     }
 }

@@ -47,12 +47,18 @@ pub struct S2s {
 
 /// Linearises the map at `orbit` with central differences of steps `fd`.
 pub fn linearize(map: &mut PoincareMap, orbit: &Orbit, fd: FdSteps) -> Result<S2s, MapError> {
-    let (z, v, u, h_d) = (orbit.z_star, orbit.request.v_d, orbit.u_star, orbit.request.h_d);
+    let (z, v, u, h_d) = (
+        orbit.z_star,
+        orbit.request.v_d,
+        orbit.u_star,
+        orbit.request.h_d,
+    );
     let mut next = |z: f64, xd: f64, u: f64| -> Result<[f64; 2], MapError> {
         let r = map.next_apex(Apex { z, xd }, u, h_d)?;
         Ok([r.z_next, r.v_next])
     };
-    let central = |p: [f64; 2], m: [f64; 2], h: f64| [(p[0] - m[0]) / (2.0 * h), (p[1] - m[1]) / (2.0 * h)];
+    let central =
+        |p: [f64; 2], m: [f64; 2], h: f64| [(p[0] - m[0]) / (2.0 * h), (p[1] - m[1]) / (2.0 * h)];
     let dz = central(next(z + fd.z, v, u)?, next(z - fd.z, v, u)?, fd.z);
     let dv = central(next(z, v + fd.v, u)?, next(z, v - fd.v, u)?, fd.v);
     let du = central(next(z, v, u + fd.u)?, next(z, v, u - fd.u)?, fd.u);
@@ -77,11 +83,21 @@ pub fn eigenvalues(j: [[f64; 2]; 2]) -> [Complex; 2] {
         // Avoid cancellation: the larger root first, the other from det.
         let big = half_tr + half_tr.signum() * disc.sqrt();
         let small = if big != 0.0 { det / big } else { 0.0 };
-        let (l1, l2) = if big.abs() >= small.abs() { (big, small) } else { (small, big) };
+        let (l1, l2) = if big.abs() >= small.abs() {
+            (big, small)
+        } else {
+            (small, big)
+        };
         [Complex { re: l1, im: 0.0 }, Complex { re: l2, im: 0.0 }]
     } else {
         let im = (-disc).sqrt();
-        [Complex { re: half_tr, im }, Complex { re: half_tr, im: -im }]
+        [
+            Complex { re: half_tr, im },
+            Complex {
+                re: half_tr,
+                im: -im,
+            },
+        ]
     }
 }
 

@@ -129,6 +129,67 @@ fn binomial(n: usize, k: usize) -> f64 {
     (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
 }
 
+/// `(sin θ, cos θ)` for a leg angle, without a call into the platform's
+/// libm: Taylor polynomials on `|θ| ≤ π/4` (truncation below 7e-17
+/// relative), the co-angle `π/2 − |θ|` (Cody–Waite split of π/2) on
+/// `π/4 < |θ| ≤ π/2`, and `core`'s functions beyond. Within 2 ulp of the
+/// correctly rounded values (tested against `f64::sin_cos`), deterministic
+/// on every platform, `core` only (usable by the embedded controller).
+#[inline]
+pub fn sin_cos(theta: f64) -> (f64, f64) {
+    const FRAC_PI_4: f64 = core::f64::consts::FRAC_PI_4;
+    // π/2 = PIO2_HI + PIO2_LO, PIO2_HI with 33 significant bits (fdlibm's
+    // pio2_1 and pio2_1t), so that PIO2_HI − |θ| is exact.
+    const PIO2_HI: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
+    const PIO2_LO: f64 = f64::from_bits(0x3DD0_B461_1A62_6331);
+    let a = theta.abs();
+    if a <= FRAC_PI_4 {
+        return (sin_poly(theta), cos_poly(theta));
+    }
+    if a <= core::f64::consts::FRAC_PI_2 {
+        let r = (PIO2_HI - a) + PIO2_LO;
+        return (cos_poly(r).copysign(theta), sin_poly(r));
+    }
+    (theta.sin(), theta.cos())
+}
+
+/// `sin x` for `|x| ≤ π/4`: Taylor to `x¹⁵`.
+#[inline]
+fn sin_poly(x: f64) -> f64 {
+    const S: [f64; 7] = [
+        -1.0 / 6.0,
+        1.0 / 120.0,
+        -1.0 / 5040.0,
+        1.0 / 362_880.0,
+        -1.0 / 39_916_800.0,
+        1.0 / 6_227_020_800.0,
+        -1.0 / 1_307_674_368_000.0,
+    ];
+    let z = x * x;
+    let p = S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * (S[5] + z * S[6])))));
+    x + x * z * p
+}
+
+/// `cos x` for `|x| ≤ π/4`: Taylor to `x¹⁶`.
+#[inline]
+fn cos_poly(x: f64) -> f64 {
+    const C: [f64; 7] = [
+        1.0 / 24.0,
+        -1.0 / 720.0,
+        1.0 / 40_320.0,
+        -1.0 / 3_628_800.0,
+        1.0 / 479_001_600.0,
+        -1.0 / 87_178_291_200.0,
+        1.0 / 20_922_789_888_000.0,
+    ];
+    let z = x * x;
+    let p = C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * (C[5] + z * C[6])))));
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    // Recover the rounding of 1 − z/2 (as fdlibm's __kernel_cos does).
+    w + (((1.0 - w) - hz) + z * z * p)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -163,6 +224,39 @@ mod tests {
             assert_eq!(b.eval(1.0), 1.0, "{c:?}");
         }
         assert_eq!(Bezier::new(&[0.0, 0.0, 1.0, 1.0]).unwrap(), Bezier::CUBIC);
+    }
+
+    #[test]
+    fn sin_cos_within_two_ulp_of_libm() {
+        // A deterministic sweep of [−π/2, π/2] plus the branch edges.
+        let ulp = |v: f64| f64::EPSILON * v.abs().max(f64::MIN_POSITIVE);
+        let mut worst: f64 = 0.0;
+        let n = 200_000;
+        let edges = [
+            0.0,
+            -0.0,
+            core::f64::consts::FRAC_PI_4,
+            core::f64::consts::FRAC_PI_2,
+            -core::f64::consts::FRAC_PI_2,
+            1e-300,
+        ];
+        let sweep = (0..=n)
+            .map(|i| -core::f64::consts::FRAC_PI_2 + core::f64::consts::PI * i as f64 / n as f64);
+        for x in edges.into_iter().chain(sweep) {
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            // Near a zero of cos the absolute error is what matters.
+            let es = (s - s0).abs() / ulp(s0).max(1e-17);
+            let ec = (c - c0).abs() / ulp(c0).max(1e-17);
+            worst = worst.max(es).max(ec);
+            assert!(
+                es <= 2.0 && ec <= 2.0,
+                "x = {x}: ({s}, {c}) vs ({s0}, {c0})"
+            );
+        }
+        assert!(worst <= 2.0, "{worst}");
+        // Beyond ±π/2 the platform's functions are used.
+        assert_eq!(sin_cos(2.0), 2f64.sin_cos());
     }
 
     #[test]

@@ -114,7 +114,10 @@ mod tests {
                 .map(|i| s.f_min + (s.f_max - s.f_min) * i as f64 / 20000.0)
                 .map(cost)
                 .fold(f64::INFINITY, f64::min);
-            assert!(cost(f) <= best + 1e-12 * best.abs().max(1.0), "z={z} zd={zd}");
+            assert!(
+                cost(f) <= best + 1e-12 * best.abs().max(1.0),
+                "z={z} zd={zd}"
+            );
         }
     }
 

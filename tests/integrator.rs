@@ -54,11 +54,21 @@ fn harmonic_global_error_within_tolerance() {
         let sys = Harmonic { omega: 2.0 * PI };
         let mut ig = Dopri5::new(Options::new(rtol, atol));
         let out = ig
-            .solve(&sys, 0.0, State::<2>::new(1.0, 0.0), span(1.0, f64::INFINITY), &mut ())
+            .solve(
+                &sys,
+                0.0,
+                State::<2>::new(1.0, 0.0),
+                span(1.0, f64::INFINITY),
+                &mut (),
+            )
             .unwrap();
         assert_eq!(out.stop, Stop::End);
         assert_eq!(out.t, 1.0);
-        println!("rtol {rtol:e}: errors {:e} {:e}", (out.y[0] - 1.0).abs(), out.y[1].abs() / (2.0 * PI));
+        println!(
+            "rtol {rtol:e}: errors {:e} {:e}",
+            (out.y[0] - 1.0).abs(),
+            out.y[1].abs() / (2.0 * PI)
+        );
         let err_x = (out.y[0] - 1.0).abs();
         let err_v = out.y[1].abs() / (2.0 * PI);
         assert!(err_x <= rtol + atol, "rtol {rtol}: x error {err_x:e}");
@@ -71,11 +81,20 @@ fn harmonic_step_counts_pinned() {
     // Pinned so that a change to the step control or tableau shows.
     let sys = Harmonic { omega: 2.0 * PI };
     let mut ig = Dopri5::new(Options::new(1e-10, 1e-12));
-    ig.solve(&sys, 0.0, State::<2>::new(1.0, 0.0), span(1.0, f64::INFINITY), &mut ())
-        .unwrap();
+    ig.solve(
+        &sys,
+        0.0,
+        State::<2>::new(1.0, 0.0),
+        span(1.0, f64::INFINITY),
+        &mut (),
+    )
+    .unwrap();
     let s = ig.stats();
     println!("{s:?}");
-    assert_eq!((s.accepted, s.rejected, s.rhs_evals), (PINNED_ACCEPTED, PINNED_REJECTED, PINNED_EVALS));
+    assert_eq!(
+        (s.accepted, s.rejected, s.rhs_evals),
+        (PINNED_ACCEPTED, PINNED_REJECTED, PINNED_EVALS)
+    );
 }
 const PINNED_ACCEPTED: usize = 214;
 const PINNED_REJECTED: usize = 1;
@@ -91,10 +110,20 @@ fn ballistic_touchdown_exact() {
     for &h_max in &[f64::INFINITY, 0.05] {
         let mut ig = Dopri5::new(Options::new(1e-10, 1e-12));
         let out = ig
-            .solve(&Ballistic { g }, 0.0, State::<2>::new(z0, v0), span(10.0, h_max), &mut ())
+            .solve(
+                &Ballistic { g },
+                0.0,
+                State::<2>::new(z0, v0),
+                span(10.0, h_max),
+                &mut (),
+            )
             .unwrap();
         assert_eq!(out.stop, Stop::Event(0));
-        assert!((out.t - exact).abs() <= 1e-12, "h_max {h_max}: {} vs {exact}", out.t);
+        assert!(
+            (out.t - exact).abs() <= 1e-12,
+            "h_max {h_max}: {} vs {exact}",
+            out.t
+        );
         // Reported on the far side of the crossing.
         assert!(out.y[0] <= 0.0 && out.y[0] > -1e-11);
     }
@@ -158,17 +187,20 @@ fn double_crossing_inside_one_step() {
     let mut ig = Dopri5::new(Options::new(1e-10, 1e-12));
     let mut rec = Record::default();
     let out = ig
-        .solve(&Either, 0.0, State::<1>::new(0.0), span(1.0, 0.05), &mut rec)
+        .solve(
+            &Either,
+            0.0,
+            State::<1>::new(0.0),
+            span(1.0, 0.05),
+            &mut rec,
+        )
         .unwrap();
     assert_eq!(out.stop, Stop::End);
     assert_eq!(rec.events.len(), 2, "{:?}", rec.events);
     assert!((rec.events[0].1 - DIP_DOWN).abs() <= 1e-12);
     assert!((rec.events[1].1 - DIP_UP).abs() <= 1e-12);
     // Both crossings lie inside one accepted step.
-    assert!(rec
-        .steps
-        .iter()
-        .any(|&(a, b)| a < DIP_DOWN && DIP_UP < b));
+    assert!(rec.steps.iter().any(|&(a, b)| a < DIP_DOWN && DIP_UP < b));
 
     // With it: the downward crossing stops the integration.
     let mut ig = Dopri5::new(Options::new(1e-10, 1e-12));
@@ -199,6 +231,9 @@ fn breakpoints_are_hit_exactly() {
     )
     .unwrap();
     for b in bps {
-        assert!(rec.steps.iter().any(|&(_, t1)| t1 == b), "breakpoint {b} not hit");
+        assert!(
+            rec.steps.iter().any(|&(_, t1)| t1 == b),
+            "breakpoint {b} not hit"
+        );
     }
 }

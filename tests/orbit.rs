@@ -58,7 +58,11 @@ fn energy_balance_on_periodic_orbits() {
         let st = &o.step;
         let lost = st.damper_work + st.spring_loss;
         let rel = (st.thrust_work - lost).abs() / st.thrust_work;
-        assert!(rel < 1e-6, "h {h} v {v}: W_t {} vs {lost} ({rel:e})", st.thrust_work);
+        assert!(
+            rel < 1e-6,
+            "h {h} v {v}: W_t {} vs {lost} ({rel:e})",
+            st.thrust_work
+        );
         // The spring energy is really there: the leg is compressed at liftoff.
         assert!(st.s_lo > 0.0);
     }
@@ -70,7 +74,12 @@ fn mirror_symmetry() {
     for &v in &[0.3, 1.0] {
         let (p, sp) = solve(1.1, v);
         let (m, sm) = solve(1.1, -v);
-        assert!((p.u_star + m.u_star).abs() < 1e-10, "{} {}", p.u_star, m.u_star);
+        assert!(
+            (p.u_star + m.u_star).abs() < 1e-10,
+            "{} {}",
+            p.u_star,
+            m.u_star
+        );
         assert!((p.z_star - m.z_star).abs() < 1e-10);
         assert!((sp.a - sm.a).abs() < 1e-6 * sp.a.abs());
         assert!((sp.b - sm.b).abs() < 1e-6 * sp.b.abs());
@@ -88,7 +97,11 @@ fn in_place_orbit_is_symmetric() {
     assert!(o.step.step_length.abs() < 1e-15);
     // J is block-diagonal at the symmetric orbit: height and velocity
     // decouple.
-    assert!(s.j[0][1].abs() < 1e-6 && s.j[1][0].abs() < 1e-6, "{:?}", s.j);
+    assert!(
+        s.j[0][1].abs() < 1e-6 && s.j[1][0].abs() < 1e-6,
+        "{:?}",
+        s.j
+    );
 }
 
 /// The orbit is converged in the integration tolerance: 100× tighter rtol
@@ -100,7 +113,12 @@ fn tighter_tolerance_moves_u_star_little() {
     tight.rtol = 1e-12;
     tight.atol = 1e-14;
     let (t, _) = solve_with(tight, 1.1, 0.5);
-    assert!((o.u_star - t.u_star).abs() < 1e-8, "{} vs {}", o.u_star, t.u_star);
+    assert!(
+        (o.u_star - t.u_star).abs() < 1e-8,
+        "{} vs {}",
+        o.u_star,
+        t.u_star
+    );
     assert!((o.z_star - t.z_star).abs() < 1e-8);
 }
 
@@ -168,7 +186,10 @@ fn unreachable_height_is_flagged() {
     .unwrap();
     assert!(o.height_error < -0.01, "{}", o.height_error);
     assert!(
-        matches!(o.warnings.first(), Some(orbit::OrbitWarning::Unreachable { .. })),
+        matches!(
+            o.warnings.first(),
+            Some(orbit::OrbitWarning::Unreachable { .. })
+        ),
         "{:?}",
         o.warnings
     );
@@ -198,18 +219,41 @@ fn map_failures_are_typed() {
     let e = map.step(Apex { z: 0.3, xd: 0.0 }, 0.0, 1.1).unwrap_err();
     assert!(matches!(e, MapError::ApexBelowTouchdown { z_td, .. } if z_td == 0.35));
     // A fall of 300 m takes longer than 10 s at g_e = 3.71 m/s².
-    let e = map.step(Apex { z: 300.0, xd: 0.0 }, 0.0, 300.0).unwrap_err();
-    assert_eq!(e, MapError::PhaseTimeout { phase: Phase::Descent });
+    let e = map
+        .step(Apex { z: 300.0, xd: 0.0 }, 0.0, 300.0)
+        .unwrap_err();
+    assert_eq!(
+        e,
+        MapError::PhaseTimeout {
+            phase: Phase::Descent
+        }
+    );
     // A soft leg lets the mass reach the ground.
     let mut soft = Params::pogox();
     soft.k = 20.0;
     let e = PoincareMap::new(soft)
         .step(Apex { z: 1.1, xd: 0.0 }, 0.0, 1.1)
         .unwrap_err();
-    assert!(matches!(e, MapError::MassHitGround { phase: Phase::Stance, .. }), "{e:?}");
+    assert!(
+        matches!(
+            e,
+            MapError::MassHitGround {
+                phase: Phase::Stance,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
     // Non-finite input and a leg beyond horizontal.
     assert!(matches!(
-        map.step(Apex { z: f64::NAN, xd: 0.0 }, 0.0, 1.1),
+        map.step(
+            Apex {
+                z: f64::NAN,
+                xd: 0.0
+            },
+            0.0,
+            1.1
+        ),
         Err(MapError::NonFiniteInput { name: "z", .. })
     ));
     assert!(matches!(
@@ -230,4 +274,4 @@ fn map_work_pinned() {
     assert_eq!(r.rhs_evals, fast.rhs_evals);
     assert_eq!(r.rhs_evals, PINNED_MAP_EVALS);
 }
-const PINNED_MAP_EVALS: usize = 1802;
+const PINNED_MAP_EVALS: usize = 1850;

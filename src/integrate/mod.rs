@@ -150,13 +150,13 @@ pub struct Stats {
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum IntegrateError {
     /// The step size control asked for a step below `h_min`.
-    #[error("integration step fell to {h:e} s (below the limit) at t = {t} s")]
+    #[error("integration step fell to {h:e} s (below the limit) at t = {t:?} s")]
     StepSizeTooSmall { t: f64, h: f64 },
     /// The right-hand side produced a non-finite value.
-    #[error("the right-hand side is not finite at t = {t} s")]
+    #[error("the right-hand side is not finite at t = {t:?} s")]
     NonFinite { t: f64 },
     /// More than `max_steps` accepted steps.
-    #[error("more than {steps} integration steps without reaching t = {t_end} s")]
+    #[error("more than {steps} integration steps without reaching t = {t_end:?} s")]
     TooManySteps { steps: usize, t_end: f64 },
     /// The system declares more guards than [`MAX_EVENTS`].
     #[error("a system may have at most {MAX_EVENTS} guards, this one has {count}")]
@@ -397,7 +397,13 @@ impl Dopri5 {
     }
 
     #[inline]
-    fn eval<const N: usize, S: System<N>>(&mut self, sys: &S, t: f64, y: &State<N>, dy: &mut State<N>) {
+    fn eval<const N: usize, S: System<N>>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        y: &State<N>,
+        dy: &mut State<N>,
+    ) {
         self.stats.rhs_evals += 1;
         sys.rhs(t, y, dy);
     }
@@ -441,7 +447,8 @@ impl Dopri5 {
         self.eval(sys, t + h, &yt, &mut k[4]);
         let mut y1 = State::<N>::zeros();
         for i in 0..N {
-            y1[i] = y[i] + h * (A71 * k1[i] + A73 * k[1][i] + A74 * k[2][i] + A75 * k[3][i] + A76 * k[4][i]);
+            y1[i] = y[i]
+                + h * (A71 * k1[i] + A73 * k[1][i] + A74 * k[2][i] + A75 * k[3][i] + A76 * k[4][i]);
         }
         self.eval(sys, t + h, &y1, &mut k[5]);
         let (rtol, atol) = (self.opts.rtol, self.opts.atol);
@@ -449,7 +456,12 @@ impl Dopri5 {
         let mut sum = 0.0;
         for i in 0..n_err {
             let e = h
-                * (E1 * k1[i] + E3 * k[1][i] + E4 * k[2][i] + E5 * k[3][i] + E6 * k[4][i] + E7 * k[5][i]);
+                * (E1 * k1[i]
+                    + E3 * k[1][i]
+                    + E4 * k[2][i]
+                    + E5 * k[3][i]
+                    + E6 * k[4][i]
+                    + E7 * k[5][i]);
             let sc = atol + rtol * y[i].abs().max(y1[i].abs());
             let r = e / sc;
             sum += r * r;
@@ -473,9 +485,7 @@ impl Dopri5 {
         let (rtol, atol) = (self.opts.rtol, self.opts.atol);
         let n_err = self.opts.error_components.min(N);
         let sc = y.map(|v| atol + rtol * v.abs());
-        let norm2 = |v: &State<N>| -> f64 {
-            (0..n_err).map(|i| (v[i] / sc[i]).powi(2)).sum()
-        };
+        let norm2 = |v: &State<N>| -> f64 { (0..n_err).map(|i| (v[i] / sc[i]).powi(2)).sum() };
         let dnf = norm2(f);
         let dny = norm2(y);
         if !(dnf.is_finite() && dny.is_finite()) {

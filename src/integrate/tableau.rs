@@ -109,7 +109,10 @@ mod tests {
         };
         for k in 0..5 {
             // Σ b c^k = 1/(k+1)
-            assert!((dot(&B, &pow(k)) - 1.0 / (k as f64 + 1.0)).abs() < 1e-14, "k={k}");
+            assert!(
+                (dot(&B, &pow(k)) - 1.0 / (k as f64 + 1.0)).abs() < 1e-14,
+                "k={k}"
+            );
         }
         // Σ b A c = 1/6, Σ b A c² = 1/12, Σ b A A c = 1/24, Σ b A A A c = 1/120
         let ac = amul(&pow(1));

@@ -1,0 +1,772 @@
+//! The `slipsearch` command line, run as a separate process: bad input is
+//! refused with exit code 2 and a message naming the problem (never a panic),
+//! and the numbers the success paths print are checked against each other
+//! (orbit JSON against its own text summary, the orbit against one step of
+//! the map, the degree parser against the radian value written out).
+//!
+//! Exact comparisons of printed floats read the literal from the output with
+//! Rust's `str::parse::<f64>` (correctly rounded), not through `serde_json`'s
+//! best-effort float parser, so that a value passed back to the binary with
+//! `{:?}` carries the same bits the binary printed.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::OnceLock;
+
+use serde_json::Value;
+use slipsearch::params::KEYS;
+
+/// The standard orbit request of these tests (MODEL.md §2 `pogox` preset).
+const ORBIT: [&str; 5] = ["orbit", "--height", "1.1", "--vel", "0.5"];
+
+/// One finished run of the binary.
+struct Run {
+    args: Vec<String>,
+    code: Option<i32>,
+    stdout: String,
+    stderr: String,
+}
+
+impl Run {
+    /// Panics (fails the test) when the process panicked, whatever its exit
+    /// code: a panic is never an acceptable way to report anything.
+    fn assert_no_panic(&self) {
+        for word in ["panicked", "RUST_BACKTRACE"] {
+            assert!(
+                !self.stderr.contains(word) && !self.stdout.contains(word),
+                "`slipsearch {}` panicked:\n{}",
+                self.args.join(" "),
+                self.stderr
+            );
+        }
+        assert_ne!(self.code, Some(101), "{}", self.describe());
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "`slipsearch {}` exited with {:?}\n--- stdout ---\n{}\n--- stderr ---\n{}",
+            self.args.join(" "),
+            self.code,
+            self.stdout,
+            self.stderr
+        )
+    }
+}
+
+fn slip<S: AsRef<str>>(args: &[S]) -> Run {
+    let args: Vec<String> = args.iter().map(|a| a.as_ref().to_owned()).collect();
+    let out = Command::new(env!("CARGO_BIN_EXE_slipsearch"))
+        .args(&args)
+        .output()
+        .expect("cannot start the slipsearch binary");
+    Run {
+        args,
+        code: out.status.code(),
+        stdout: String::from_utf8(out.stdout).expect("stdout is not UTF-8"),
+        stderr: String::from_utf8(out.stderr).expect("stderr is not UTF-8"),
+    }
+}
+
+/// Runs the binary and expects success: exit 0, no panic.
+fn ok<S: AsRef<str>>(args: &[S]) -> Run {
+    let run = slip(args);
+    run.assert_no_panic();
+    assert_eq!(run.code, Some(0), "{}", run.describe());
+    run
+}
+
+/// Runs the binary and expects bad input: exit 2, nothing on stdout, no
+/// panic, and every `needle` in stderr. Returns stderr.
+fn bad_input<S: AsRef<str>>(args: &[S], needles: &[&str]) -> String {
+    let run = slip(args);
+    run.assert_no_panic();
+    assert_eq!(run.code, Some(2), "{}", run.describe());
+    assert!(
+        run.stdout.is_empty(),
+        "bad input printed a result: {}",
+        run.describe()
+    );
+    for needle in needles {
+        assert!(
+            run.stderr.contains(needle),
+            "stderr does not mention {needle:?}: {}",
+            run.describe()
+        );
+    }
+    run.stderr
+}
+
+/// `orbit --height 1.1 --vel 0.5` followed by `extra`.
+fn orbit_with(extra: &[&str]) -> Vec<String> {
+    ORBIT.iter().chain(extra).map(|s| s.to_string()).collect()
+}
+
+/// `m, g, k, …, atol`, as the unknown-key message lists them.
+fn valid_key_list() -> String {
+    KEYS.iter()
+        .map(|info| info.key)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// A file in the temporary directory with a name no other test (or other
+/// concurrent run of this suite) uses; removed when dropped.
+struct TempFile(PathBuf);
+
+impl TempFile {
+    fn new(tag: &str, contents: &str) -> TempFile {
+        let file = TempFile::path_only(tag);
+        std::fs::write(&file.0, contents).expect("cannot write a temporary file");
+        file
+    }
+
+    /// A unique path that is not created.
+    fn path_only(tag: &str) -> TempFile {
+        static COUNTER: AtomicUsize = AtomicUsize::new(0);
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.subsec_nanos());
+        let name = format!(
+            "slipsearch-cli-{}-{n}-{nanos}-{tag}.toml",
+            std::process::id()
+        );
+        TempFile(std::env::temp_dir().join(name))
+    }
+
+    fn path(&self) -> &Path {
+        &self.0
+    }
+
+    fn arg(&self) -> String {
+        self.0
+            .to_str()
+            .expect("temporary path is not UTF-8")
+            .to_owned()
+    }
+}
+
+impl Drop for TempFile {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+/// The literal text of the number `"key": <number>` in pretty-printed JSON.
+fn json_literal<'a>(json: &'a str, key: &str) -> &'a str {
+    let tag = format!("\"{key}\": ");
+    let start = json
+        .find(&tag)
+        .unwrap_or_else(|| panic!("no key {key:?} in\n{json}"))
+        + tag.len();
+    let rest = &json[start..];
+    let end = rest.find([',', '\n', '}']).unwrap_or(rest.len());
+    rest[..end].trim()
+}
+
+/// The number `key` of pretty-printed JSON, with the bits the binary printed.
+fn json_f64(json: &str, key: &str) -> f64 {
+    let text = json_literal(json, key);
+    text.parse()
+        .unwrap_or_else(|e| panic!("{key} = {text:?} is not a number: {e}"))
+}
+
+fn parse_json(run: &Run) -> Value {
+    serde_json::from_str(&run.stdout)
+        .unwrap_or_else(|e| panic!("stdout is not JSON ({e}): {}", run.describe()))
+}
+
+/// `orbit --height 1.1 --vel 0.5 --json`, run once for the whole suite.
+fn orbit_json() -> &'static (Run, Value) {
+    static ORBIT_JSON: OnceLock<(Run, Value)> = OnceLock::new();
+    ORBIT_JSON.get_or_init(|| {
+        let run = ok(&orbit_with(&["--json"]));
+        let value = parse_json(&run);
+        (run, value)
+    })
+}
+
+fn num(v: &Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{key} is not a number: {}", v[key]))
+}
+
+fn rel_diff(a: f64, b: f64) -> f64 {
+    (a - b).abs() / a.abs().max(b.abs())
+}
+
+// ---------------------------------------------------------------------------
+// Bad input: exit code 2, a message naming the problem, no panic.
+// ---------------------------------------------------------------------------
+
+#[test]
+fn every_parameter_rule_is_refused_with_the_key_named() {
+    // (override, key, words of the rule the message must state)
+    let cases: &[(&str, &str, &str)] = &[
+        ("m=0", "m", "must be > 0"),
+        ("m=-1", "m", "must be > 0"),
+        ("g=0", "g", "must be > 0"),
+        ("k=0", "k", "must be > 0"),
+        ("d=-1", "d", "must be ≥ 0"),
+        ("l0=0", "l0", "must be > 0"),
+        ("s_max=0", "s_max", "(0, l0]"),
+        ("f_min=-1", "f_min", "must be ≥ 0"),
+        ("f_max=10", "f_max", "f_min = 15.25"),
+        ("f_min=30", "f_min", "m g = 24.525"),
+        ("gamma=0", "gamma", "must be > 0"),
+        ("p=-1", "p", "must be ≥ 0"),
+        ("theta_n=2", "theta_n", "π/2"),
+        ("c_up=0", "c_up", "(0, 1]"),
+        ("c_up=1.5", "c_up", "(0, 1]"),
+        ("c_down=0", "c_down", "(0, 1]"),
+        (
+            "bezier=[0.1,0,1,1]",
+            "bezier",
+            "first coefficient must be 0",
+        ),
+        ("bezier=[0,0,1,0.9]", "bezier", "last coefficient must be 1"),
+        ("rtol=0", "rtol", "(0, 1)"),
+        ("atol=0", "atol", "must be > 0"),
+        ("rtol=1", "rtol", "(0, 1)"),
+    ];
+    for &(set, key, rule) in cases {
+        let quoted = format!("`{key}`");
+        let stderr = bad_input(&orbit_with(&["--set", set]), &[&quoted, rule]);
+        assert!(
+            stderr.contains("invalid parameter"),
+            "--set {set}: {stderr}"
+        );
+        // Only the broken key is blamed.
+        for other in KEYS.iter().filter(|info| info.key != key) {
+            assert!(
+                !stderr.contains(&format!("`{}`", other.key)),
+                "--set {set} blames `{}` too: {stderr}",
+                other.key
+            );
+        }
+    }
+}
+
+#[test]
+fn non_finite_parameters_are_refused() {
+    for (set, key) in [("k=nan", "`k`"), ("m=inf", "`m`"), ("d=-inf", "`d`")] {
+        bad_input(&orbit_with(&["--set", set]), &[key, "must be finite"]);
+    }
+}
+
+#[test]
+fn non_finite_orbit_request_is_refused() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["orbit", "--height", "nan", "--vel", "0.5"], "--height"),
+        (&["orbit", "--height", "1.1", "--vel", "inf"], "--vel"),
+        (&["orbit", "--height", "-inf", "--vel", "0.5"], "--height"),
+    ];
+    for &(args, name) in cases {
+        bad_input(args, &[name, "finite"]);
+    }
+}
+
+#[test]
+fn non_finite_map_input_is_refused() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["map", "--z", "nan", "--vel", "0.5", "--u", "0.03"], "--z"),
+        (
+            &["map", "--z", "1.1", "--vel", "-inf", "--u", "0.03"],
+            "--vel",
+        ),
+        (
+            &[
+                "map", "--z", "1.1", "--vel", "0.5", "--u", "0.03", "--height", "inf",
+            ],
+            "--height",
+        ),
+    ];
+    for &(args, name) in cases {
+        bad_input(args, &[name, "finite"]);
+    }
+    // A non-finite angle is "not an angle".
+    bad_input(
+        &["map", "--z", "1.1", "--vel", "0.5", "--u", "nan"],
+        &["--u", "not an angle"],
+    );
+}
+
+#[test]
+fn orbit_apex_below_touchdown_height_is_refused() {
+    let stderr = bad_input(
+        &["orbit", "--height", "0.3", "--vel", "0"],
+        &["--height", "touchdown height", "l0 = 0.35"],
+    );
+    assert!(stderr.contains("0.3 m"), "{stderr}");
+}
+
+#[test]
+fn map_apex_below_touchdown_height_is_refused() {
+    let stderr = bad_input(
+        &["map", "--z", "0.3", "--vel", "0.5", "--u", "0.03"],
+        &["touchdown height", "l0 cos u"],
+    );
+    // The touchdown height it states is l0 cos u = 0.35 cos 0.03.
+    let z_td = 0.35 * 0.03f64.cos();
+    let stated: f64 = stderr
+        .rsplit("= ")
+        .next()
+        .and_then(|t| t.trim().trim_end_matches('m').trim().parse().ok())
+        .unwrap_or_else(|| panic!("no touchdown height in {stderr}"));
+    assert!(
+        (stated - z_td).abs() < 1e-12,
+        "{stated} vs {z_td}: {stderr}"
+    );
+}
+
+#[test]
+fn missing_params_file_names_the_path() {
+    let missing = TempFile::path_only("missing");
+    assert!(!missing.path().exists());
+    let path = missing.arg();
+    bad_input(
+        &orbit_with(&["--params", &path]),
+        &[&path, "cannot read parameter file"],
+    );
+}
+
+#[test]
+fn malformed_params_file_names_the_file_and_toml() {
+    let file = TempFile::new("malformed", "k = = 3\n");
+    let path = file.arg();
+    bad_input(
+        &orbit_with(&["--params", &path]),
+        &[&path, "TOML", "line 1"],
+    );
+}
+
+#[test]
+fn params_file_with_unknown_key_lists_valid_keys() {
+    let file = TempFile::new("unknown-key", "k = 6000.0\nstiffness = 3\n");
+    bad_input(
+        &orbit_with(&["--params", &file.arg()]),
+        &["`stiffness`", "valid keys are", &valid_key_list()],
+    );
+}
+
+#[test]
+fn malformed_set_is_refused() {
+    for arg in ["k6000", "=5"] {
+        let quoted = format!("`{arg}`");
+        bad_input(
+            &orbit_with(&["--set", arg]),
+            &["malformed --set", &quoted, "key=value"],
+        );
+    }
+}
+
+#[test]
+fn unknown_set_key_lists_valid_keys() {
+    bad_input(
+        &orbit_with(&["--set", "kk=1"]),
+        &["unknown parameter `kk`", &valid_key_list()],
+    );
+}
+
+#[test]
+fn wrong_type_set_value_is_refused() {
+    bad_input(
+        &orbit_with(&["--set", "swing=fast"]),
+        &["`swing`", "fast", "\"bezier\" or \"hold\""],
+    );
+    bad_input(
+        &orbit_with(&["--set", "k=stiff"]),
+        &["`k`", "expected a number"],
+    );
+}
+
+#[test]
+fn map_u_that_is_not_an_angle_is_refused() {
+    bad_input(
+        &["map", "--z", "1.1", "--vel", "0.5", "--u", "abc"],
+        &["--u `abc`", "not an angle", "2deg"],
+    );
+}
+
+#[test]
+fn map_u_beyond_90_degrees_is_refused() {
+    for u in ["100deg", "-90deg"] {
+        bad_input(
+            &["map", "--z", "1.1", "--vel", "0.5", "--u", u],
+            &["touchdown angle", "(−π/2, π/2)"],
+        );
+    }
+}
+
+#[test]
+fn missing_required_argument_is_a_usage_error() {
+    bad_input(
+        &["map", "--z", "1.1", "--vel", "0.5"],
+        &["required", "--u <U>", "Usage:"],
+    );
+    bad_input(
+        &["orbit", "--height", "1.1"],
+        &["required", "--vel", "Usage:"],
+    );
+    bad_input(
+        &["orbit", "--height", "1.1x", "--vel", "0.5"],
+        &["invalid value '1.1x'", "--height"],
+    );
+}
+
+#[test]
+fn conservative_model_orbit_is_refused_and_points_to_map() {
+    bad_input(
+        &orbit_with(&[
+            "--set",
+            "d=0",
+            "--set",
+            "f_min=0",
+            "--set",
+            "f_max=0",
+            "--set",
+            "swing=hold",
+        ]),
+        &["conservative", "singular", "slipsearch map"],
+    );
+}
+
+// ---------------------------------------------------------------------------
+// Success paths with checked numbers.
+// ---------------------------------------------------------------------------
+
+#[test]
+fn orbit_json_is_complete_and_consistent() {
+    let (run, v) = orbit_json();
+    let keys = [
+        "h_d",
+        "v_d",
+        "converged",
+        "z_star",
+        "u_star",
+        "height_error",
+        "residual",
+        "iterations",
+        "A",
+        "B",
+        "K",
+        "Bz",
+        "J",
+        "eigenvalues",
+        "t_descent",
+        "t_stance",
+        "t_ascent",
+        "theta_lo",
+        "max_compression",
+        "stroke_ok",
+        "peak_thrust",
+        "thrust_impulse",
+        "step_length",
+        "rhs_evals",
+    ];
+    let object = v.as_object().expect("orbit JSON is not an object");
+    for key in keys {
+        assert!(
+            object.contains_key(key),
+            "orbit JSON lacks {key:?}:\n{}",
+            run.stdout
+        );
+    }
+    assert_eq!(num(v, "h_d"), 1.1);
+    assert_eq!(num(v, "v_d"), 0.5);
+    assert_eq!(v["converged"], Value::Bool(true), "{}", run.stdout);
+    assert_eq!(v["stroke_ok"], Value::Bool(true), "{}", run.stdout);
+    assert!(v["iterations"].as_u64().is_some_and(|n| n >= 1));
+    assert!(v["rhs_evals"].as_u64().is_some_and(|n| n > 0));
+
+    let residual = num(v, "residual");
+    assert!((0.0..=1e-9).contains(&residual), "residual {residual}");
+
+    let z_star = num(v, "z_star");
+    assert!((z_star - 1.1).abs() < 0.01, "z* = {z_star}");
+    assert!(
+        (num(v, "height_error") - (z_star - 1.1)).abs() < 1e-15,
+        "height_error ≠ z* − h_d"
+    );
+    // Foot ahead at touchdown when moving forward (MODEL.md §1 sign), and
+    // the leg angle reached is the command.
+    let u_star = num(v, "u_star");
+    assert!(u_star > 0.0 && u_star < 0.2, "u* = {u_star}");
+
+    // Deadbeat gain K = −A/B, and open-loop unstable A > 1 (MODEL.md §7).
+    let (a, b, k) = (num(v, "A"), num(v, "B"), num(v, "K"));
+    assert!(rel_diff(k, -a / b) <= 1e-12, "K = {k}, −A/B = {}", -a / b);
+    assert!(
+        a > 1.0,
+        "A = {a}: the S2S velocity dynamics should be open-loop unstable"
+    );
+
+    // J is 2×2; its velocity row's ∂xd'/∂xd is A; the energy controller
+    // makes the height eigenvalue ≈ 0 and the velocity one ≈ A > 1.
+    let j: Vec<Vec<f64>> = v["J"]
+        .as_array()
+        .expect("J is not an array")
+        .iter()
+        .map(|row| {
+            row.as_array()
+                .expect("a row of J is not an array")
+                .iter()
+                .map(|x| x.as_f64().expect("an entry of J is not a number"))
+                .collect()
+        })
+        .collect();
+    assert_eq!(j.len(), 2, "J = {:?}", j);
+    assert!(j.iter().all(|row| row.len() == 2), "J = {j:?}");
+    assert!(
+        rel_diff(j[1][1], a) <= 1e-12,
+        "J[1][1] = {} vs A = {a}",
+        j[1][1]
+    );
+    let eig = v["eigenvalues"]
+        .as_array()
+        .expect("eigenvalues not an array");
+    assert_eq!(eig.len(), 2);
+    let modulus = |e: &Value| num(e, "re").hypot(num(e, "im"));
+    assert!(modulus(&eig[0]) > 1.0, "eigenvalues {eig:?}");
+    assert!(modulus(&eig[1]) < 0.01, "eigenvalues {eig:?}");
+    // Trace and determinant of J are the eigenvalues' sum and product.
+    let (l0, l1) = (num(&eig[0], "re"), num(&eig[1], "re"));
+    assert!((l0 + l1 - (j[0][0] + j[1][1])).abs() < 1e-9);
+    assert!((l0 * l1 - (j[0][0] * j[1][1] - j[0][1] * j[1][0])).abs() < 1e-9);
+
+    for key in ["t_descent", "t_stance", "t_ascent", "step_length"] {
+        assert!(num(v, key) > 0.0, "{key} = {}", v[key]);
+    }
+    assert!(num(v, "max_compression") > 0.0 && num(v, "max_compression") <= 0.10);
+    // The thrust stays within [f_min, f_max] = [15.25, 22] N.
+    let peak = num(v, "peak_thrust");
+    assert!((15.25..=22.0).contains(&peak), "peak thrust {peak}");
+}
+
+#[test]
+fn orbit_mirror_symmetry() {
+    let (_, forward) = orbit_json();
+    let back = ok(&["orbit", "--height", "1.1", "--vel", "-0.5", "--json"]);
+    let back = parse_json(&back);
+    assert_eq!(back["converged"], Value::Bool(true));
+    assert!((num(&back, "u_star") + num(forward, "u_star")).abs() < 1e-9);
+    assert!((num(&back, "z_star") - num(forward, "z_star")).abs() < 1e-9);
+}
+
+#[test]
+fn map_json_keys_and_degree_parser() {
+    let run = ok(&[
+        "map", "--z", "1.1", "--vel", "0.5", "--u", "0.036", "--json",
+    ]);
+    let v = parse_json(&run);
+    let keys = [
+        "z",
+        "v",
+        "u",
+        "h_d",
+        "z_next",
+        "v_next",
+        "t_descent",
+        "t_stance",
+        "t_ascent",
+        "theta_td",
+        "theta_lo",
+        "foot_x",
+        "max_compression",
+        "stroke_ok",
+        "peak_thrust",
+        "thrust_impulse",
+        "step_length",
+        "rhs_evals",
+    ];
+    for key in keys {
+        assert!(
+            v.get(key).is_some(),
+            "map JSON lacks {key:?}:\n{}",
+            run.stdout
+        );
+    }
+    assert_eq!(num(&v, "u"), 0.036);
+    assert_eq!(num(&v, "h_d"), 1.1, "h_d defaults to --z");
+    assert_eq!(num(&v, "theta_td"), 0.036, "the leg reaches the command");
+    let z_next = num(&v, "z_next");
+    assert!((z_next - 1.1).abs() < 0.01, "z' = {z_next}");
+    assert!(num(&v, "v_next") > 0.0);
+
+    // `2deg` against the radian value written out in full.
+    let radians = 2f64.to_radians();
+    let written = format!("{radians:.17e}");
+    assert_eq!(written.parse::<f64>().unwrap(), radians);
+    let map = |u: &str| ok(&["map", "--z", "1.1", "--vel", "0.5", "--u", u, "--json"]);
+    let deg = map("2deg");
+    let rad = map(&written);
+    assert_eq!(json_f64(&deg.stdout, "u"), radians);
+    assert_eq!(
+        json_literal(&deg.stdout, "z_next"),
+        json_literal(&rad.stdout, "z_next")
+    );
+    assert_eq!(
+        json_f64(&deg.stdout, "z_next"),
+        json_f64(&rad.stdout, "z_next")
+    );
+    // Same input bits, same everything.
+    assert_eq!(deg.stdout, rad.stdout);
+    // And a spaced, signed spelling of the same angle is its mirror command.
+    let neg = map("-2 deg");
+    assert_eq!(json_f64(&neg.stdout, "u"), -radians);
+}
+
+#[test]
+fn map_at_the_orbit_is_periodic() {
+    let (orbit, _) = orbit_json();
+    let z_star = json_f64(&orbit.stdout, "z_star");
+    let u_star = json_f64(&orbit.stdout, "u_star");
+    let v_d = json_f64(&orbit.stdout, "v_d");
+    let h_d = json_f64(&orbit.stdout, "h_d");
+    let run = ok(&[
+        "map".to_owned(),
+        "--z".to_owned(),
+        format!("{z_star:?}"),
+        "--vel".to_owned(),
+        format!("{v_d:?}"),
+        "--u".to_owned(),
+        format!("{u_star:?}"),
+        "--height".to_owned(),
+        format!("{h_d:?}"),
+        "--json".to_owned(),
+    ]);
+    let z_next = json_f64(&run.stdout, "z_next");
+    let v_next = json_f64(&run.stdout, "v_next");
+    assert!(
+        (z_next - z_star).abs() <= 1e-8,
+        "z' = {z_next}, z* = {z_star}"
+    );
+    assert!((v_next - v_d).abs() <= 1e-8, "xd' = {v_next}, v_d = {v_d}");
+    // The same step: the orbit's reported phases are this step's.
+    for key in ["t_descent", "t_stance", "t_ascent", "step_length"] {
+        let (a, b) = (json_f64(&orbit.stdout, key), json_f64(&run.stdout, key));
+        assert!((a - b).abs() <= 1e-9, "{key}: orbit {a}, map {b}");
+    }
+}
+
+#[test]
+fn conservative_model_map_conserves_energy() {
+    // The one-step map serves the canonical SLIP that `orbit` refuses.
+    let run = ok(&[
+        "map",
+        "--z",
+        "1.1",
+        "--vel",
+        "0.5",
+        "--u",
+        "0.1",
+        "--set",
+        "d=0",
+        "--set",
+        "f_min=0",
+        "--set",
+        "f_max=0",
+        "--set",
+        "swing=hold",
+        "--json",
+    ]);
+    let v = parse_json(&run);
+    let energy = |z: f64, xd: f64| 0.5 * xd * xd + 9.81 * z;
+    let before = energy(1.1, 0.5);
+    let after = energy(num(&v, "z_next"), num(&v, "v_next"));
+    assert!((after - before).abs() < 1e-7, "E/m {before} → {after}");
+    assert_eq!(num(&v, "peak_thrust"), 0.0);
+}
+
+#[test]
+fn params_round_trip_through_a_file() {
+    for sets in [
+        &[][..],
+        &[
+            "--set",
+            "k=6000.123456789012",
+            "--set",
+            "swing=hold",
+            "--set",
+            "bezier=[0,0.3,0.7,1]",
+            "--set",
+            "theta_n=0.1",
+        ][..],
+    ] {
+        let args: Vec<&str> = ["params"].iter().chain(sets).copied().collect();
+        let first = ok(&args);
+        assert!(first.stdout.contains("\nk = "), "{}", first.stdout);
+        let file = TempFile::new("roundtrip", &first.stdout);
+        let second = ok(&["params", "--params", &file.arg()]);
+        assert_eq!(first.stdout, second.stdout, "params do not round-trip");
+        // The file drives the model exactly as the --set flags did.
+        let via_file = ok(&[
+            "map",
+            "--z",
+            "1.1",
+            "--vel",
+            "0.5",
+            "--u",
+            "0.05",
+            "--json",
+            "--params",
+            &file.arg(),
+        ]);
+        let mut direct_args = vec!["map", "--z", "1.1", "--vel", "0.5", "--u", "0.05", "--json"];
+        direct_args.extend_from_slice(sets);
+        let direct = ok(&direct_args);
+        assert_eq!(via_file.stdout, direct.stdout);
+    }
+}
+
+#[test]
+fn params_set_shows_the_override() {
+    let run = ok(&["params", "--set", "k=6000"]);
+    assert!(
+        run.stdout.lines().any(|l| l.starts_with("k = 6000.0 ")),
+        "{}",
+        run.stdout
+    );
+    assert!(run.stdout.contains("k = 6000.0"));
+    let preset = ok(&["params"]);
+    assert!(preset.stdout.lines().any(|l| l.starts_with("k = 4848.5 ")));
+    // Everything but that line is unchanged.
+    let differ = run
+        .stdout
+        .lines()
+        .zip(preset.stdout.lines())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert_eq!(differ, 1);
+}
+
+#[test]
+fn orbit_text_summary_agrees_with_json() {
+    let text = ok(&ORBIT);
+    assert!(text.stdout.contains("converged in"), "{}", text.stdout);
+    assert!(!text.stdout.contains("NOT CONVERGED"), "{}", text.stdout);
+    let (json, _) = orbit_json();
+    let k = json_f64(&json.stdout, "K");
+    let line = text
+        .stdout
+        .lines()
+        .find(|l| l.contains("K   ="))
+        .unwrap_or_else(|| panic!("no K line in\n{}", text.stdout));
+    let printed = line
+        .split('=')
+        .nth(1)
+        .and_then(|rest| rest.split_whitespace().next())
+        .unwrap_or_else(|| panic!("no K value in {line:?}"));
+    let decimals = printed.split('.').nth(1).map_or(0, str::len);
+    assert!(decimals >= 4, "K printed with too few digits: {printed}");
+    assert_eq!(printed, format!("{k:.decimals$}"), "text K vs JSON K = {k}");
+    // And z* likewise.
+    let z_star = json_f64(&json.stdout, "z_star");
+    assert!(
+        text.stdout.contains(&format!("z*  = {z_star:.9} m")),
+        "text z* vs JSON z* = {z_star}:\n{}",
+        text.stdout
+    );
+}
