@@ -130,6 +130,7 @@ pub struct PoincareMap {
 }
 
 /// Tracks the peak thrust over accepted steps and the peak compression.
+/// Only for the full report (`M = N`): the fast path keeps no peaks.
 struct Peaks<'a, S> {
     sys: &'a S,
     peak_thrust: f64,
@@ -138,15 +139,20 @@ struct Peaks<'a, S> {
 
 impl<const M: usize> Observer<M> for Peaks<'_, Flight> {
     fn step(&mut self, step: &Step<'_, M>) {
-        let f = self.sys.thrust(step.t1(), step.y1());
-        self.peak_thrust = self.peak_thrust.max(f);
+        if M > N_MECHANICS {
+            // The thrust at the step's end is the impulse's slope there
+            // (the FSAL evaluation), no extra work.
+            self.peak_thrust = self.peak_thrust.max(step.slope_end()[ix::IMPULSE]);
+        }
     }
 }
 
 impl<const M: usize> Observer<M> for Peaks<'_, Stance> {
     fn step(&mut self, step: &Step<'_, M>) {
-        let l = self.sys.leg(step.y1()).length;
-        self.min_length = self.min_length.min(l);
+        if M > N_MECHANICS {
+            let l = self.sys.leg(step.y1()).length;
+            self.min_length = self.min_length.min(l);
+        }
     }
     fn event(&mut self, index: usize, _t: f64, y: &State<M>) {
         if index == PEAK_COMPRESSION {
@@ -193,7 +199,7 @@ impl PoincareMap {
 
     /// The next apex alone: the same trajectory as [`PoincareMap::step`]
     /// (the quadratures it leaves out take no part in step-size control),
-    /// cheaper; the report's integrals are NaN.
+    /// cheaper; the report's integrals and peaks are NaN.
     pub fn next_apex(&mut self, apex: Apex, u: f64, h_d: f64) -> Result<StepReport, MapError> {
         self.run::<N_MECHANICS>(apex, u, h_d)
     }
@@ -275,7 +281,13 @@ impl PoincareMap {
         peak_thrust = peak_thrust.max(peaks.peak_thrust).max(p.f_min);
 
         let max_compression = p.l0 - min_length;
-        let quadrature = |i: usize| if M > N_MECHANICS { y_ap[i] } else { f64::NAN };
+        let full = M > N_MECHANICS;
+        let quadrature = |i: usize| if full { y_ap[i] } else { f64::NAN };
+        let (peak_thrust, max_compression) = if full {
+            (peak_thrust, max_compression)
+        } else {
+            (f64::NAN, f64::NAN)
+        };
         let s_lo = p.l0 - leg_lo.length;
         Ok(StepReport {
             z_next: y_ap[ix::Z],
@@ -289,7 +301,7 @@ impl PoincareMap {
             v_td: [y_td[ix::XD], y_td[ix::ZD]],
             v_lo: [y_lo[ix::XD], y_lo[ix::ZD]],
             max_compression,
-            stroke_ok: max_compression <= p.s_max,
+            stroke_ok: !full || max_compression <= p.s_max,
             s_lo,
             peak_thrust,
             thrust_impulse: quadrature(ix::IMPULSE),

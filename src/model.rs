@@ -95,6 +95,8 @@ pub struct LegSwing {
     t0: f64,
     /// Swing duration [s] (> 0).
     duration: f64,
+    /// `1/duration` [1/s].
+    rate: f64,
     /// Swing polynomial.
     bezier: Bezier,
 }
@@ -109,6 +111,7 @@ impl LegSwing {
             sin_cos_to: swing::sin_cos(to),
             t0,
             duration,
+            rate: 1.0 / duration,
             bezier,
         }
     }
@@ -157,7 +160,7 @@ impl LegSwing {
         if self.from == self.to {
             return self.to;
         }
-        self.from + (self.to - self.from) * self.bezier.eval((t - self.t0) / self.duration)
+        self.from + (self.to - self.from) * self.bezier.eval((t - self.t0) * self.rate)
     }
 
     /// `(sin θ(t), cos θ(t))`, without trigonometry once the leg holds.
@@ -167,6 +170,17 @@ impl LegSwing {
             return self.sin_cos_to;
         }
         swing::sin_cos(self.angle(t))
+    }
+
+    /// Bounds on the leg's angular rate [rad/s] and acceleration [rad/s²]
+    /// over the swing, from the Bézier derivative bounds.
+    pub fn rate_bounds(&self) -> (f64, f64) {
+        if self.from == self.to {
+            return (0.0, 0.0);
+        }
+        let span = (self.to - self.from).abs();
+        let (d1, d2) = self.bezier.derivative_bounds();
+        (span * d1 * self.rate, span * d2 * self.rate * self.rate)
     }
 
     /// The time the swing ends [s], where the right-hand side is not smooth;
@@ -191,12 +205,19 @@ pub struct Flight {
     l0: f64,
     /// Ground height [m].
     pub z_g: f64,
+    /// The guards: apex (ascent) or touchdown (descent). The touchdown
+    /// guard `z − l0 cos θ(t) − z_g` moves with the swing leg and can dip
+    /// through zero and back inside one step; it carries the bound
+    ///
+    /// ```text
+    /// |g''| ≤ g + F_max/m + l0 (θ̇max² + θ̈max)
+    /// θ̇max = |Δθ| B'max / T,   θ̈max = |Δθ| B''max / T²
+    /// ```
+    ///
+    /// so that steps where it could cross unseen are sampled inside.
+    events: [EventSpec; 1],
 }
 
-/// The guard of descent: touchdown, `z − l0 cos θ(t) − z_g` falling. It
-/// moves with the swing leg and can dip through zero and back inside one
-/// step, so it is sampled inside steps too.
-const DESCENT_EVENTS: [EventSpec; 1] = [EventSpec::terminal(Direction::Falling).sampled()];
 /// The guard of ascent: apex, `zd` falling.
 const ASCENT_EVENTS: [EventSpec; 1] = [EventSpec::terminal(Direction::Falling)];
 
@@ -211,9 +232,19 @@ impl Flight {
     /// A flight phase of the model with `params` towards the desired apex
     /// height `h_d` [m].
     pub fn new(params: &Params, phase: Phase, leg: LegSwing, h_d: f64, z_g: f64) -> Flight {
+        let events = match phase {
+            Phase::Ascent => ASCENT_EVENTS,
+            _ => {
+                let (rate, accel) = leg.rate_bounds();
+                let curvature =
+                    params.g + params.f_max / params.m + params.l0 * (rate * rate + accel);
+                [EventSpec::terminal(Direction::Falling).sampled(curvature)]
+            }
+        };
         Flight {
             phase,
             leg,
+            events,
             energy: energy_shaping(params, h_d),
             inv_m: 1.0 / params.m,
             g: params.g,
@@ -277,10 +308,7 @@ impl<const M: usize> System<M> for Flight {
     }
 
     fn events(&self) -> &[EventSpec] {
-        match self.phase {
-            Phase::Ascent => &ASCENT_EVENTS,
-            _ => &DESCENT_EVENTS,
-        }
+        &self.events
     }
 
     #[inline]

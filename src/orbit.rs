@@ -8,7 +8,9 @@
 //!
 //! by Newton's method on a central-difference Jacobian with a backtracking
 //! line search on `‖r‖∞`, stopping at `‖r‖∞ ≤ 1e-9` (metres and metres per
-//! second mixed, as MODEL.md states it). The apex height is an unknown, so a
+//! second mixed, as MODEL.md states it). The Jacobian (four map evaluations)
+//! is reused while the residual contracts at least tenfold per step and
+//! refreshed otherwise. The apex height is an unknown, so a
 //! request the thrust bounds cannot sustain shows honestly as `z* < h_d`.
 //!
 //! First guess: `z = h_d` and the neutral-point angle
@@ -306,6 +308,30 @@ fn max_norm(r: &[f64; 2]) -> f64 {
     r[0].abs().max(r[1].abs())
 }
 
+/// The central-difference Jacobian of `r` with respect to `(z, u)`.
+fn jacobian(
+    map: &mut PoincareMap,
+    request: OrbitRequest,
+    z: f64,
+    u: f64,
+    fd: FdSteps,
+) -> Result<[[f64; 2]; 2], MapError> {
+    let rzp = residual(map, request, z + fd.z, u)?;
+    let rzm = residual(map, request, z - fd.z, u)?;
+    let rup = residual(map, request, z, u + fd.u)?;
+    let rum = residual(map, request, z, u - fd.u)?;
+    Ok([
+        [
+            (rzp[0] - rzm[0]) / (2.0 * fd.z),
+            (rup[0] - rum[0]) / (2.0 * fd.u),
+        ],
+        [
+            (rzp[1] - rzm[1]) / (2.0 * fd.z),
+            (rup[1] - rum[1]) / (2.0 * fd.u),
+        ],
+    ])
+}
+
 /// Newton's method with a backtracking line search from `(z0, u0)`.
 fn newton(
     map: &mut PoincareMap,
@@ -319,6 +345,13 @@ fn newton(
     let mut norm = max_norm(&r);
     let mut iterations = 0;
     let fd = settings.fd;
+    // The Jacobian is refreshed only when the residual stopped contracting
+    // by at least CONTRACTION per step (chord steps in between: Shamanskii's
+    // method, Kelley 1995 §5.4), or when a stale one fails the line search.
+    const CONTRACTION: f64 = 0.1;
+    let mut jac: Option<[[f64; 2]; 2]> = None;
+    let mut fresh = false;
+    let mut prev_norm = f64::INFINITY;
     let stop = loop {
         if norm <= settings.tol {
             break NewtonStop::Converged;
@@ -326,34 +359,30 @@ fn newton(
         if iterations >= settings.max_iter {
             break NewtonStop::MaxIterations;
         }
-        iterations += 1;
-        // Central-difference Jacobian of r with respect to (z, u).
-        let jac = (|| -> Result<[[f64; 2]; 2], MapError> {
-            let rzp = residual(map, request, z + fd.z, u)?;
-            let rzm = residual(map, request, z - fd.z, u)?;
-            let rup = residual(map, request, z, u + fd.u)?;
-            let rum = residual(map, request, z, u - fd.u)?;
-            Ok([
-                [
-                    (rzp[0] - rzm[0]) / (2.0 * fd.z),
-                    (rup[0] - rum[0]) / (2.0 * fd.u),
-                ],
-                [
-                    (rzp[1] - rzm[1]) / (2.0 * fd.z),
-                    (rup[1] - rum[1]) / (2.0 * fd.u),
-                ],
-            ])
-        })();
-        let Ok(jac) = jac else {
+        if jac.is_none() || norm > CONTRACTION * prev_norm {
+            match jacobian(map, request, z, u, fd) {
+                Ok(j) => {
+                    jac = Some(j);
+                    fresh = true;
+                }
+                Err(_) => break NewtonStop::LineSearchFailed,
+            }
+        }
+        let Some(j) = jac else {
             break NewtonStop::LineSearchFailed;
         };
-        let det = jac[0][0] * jac[1][1] - jac[0][1] * jac[1][0];
-        let scale = (jac[0][0].abs() + jac[0][1].abs()) * (jac[1][0].abs() + jac[1][1].abs());
+        let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+        let scale = (j[0][0].abs() + j[0][1].abs()) * (j[1][0].abs() + j[1][1].abs());
         if !det.is_finite() || det.abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE) {
-            return Err(OrbitError::Singular { z, u, det });
+            if fresh {
+                return Err(OrbitError::Singular { z, u, det });
+            }
+            jac = None;
+            continue;
         }
-        let dz = -(jac[1][1] * r[0] - jac[0][1] * r[1]) / det;
-        let du = -(-jac[1][0] * r[0] + jac[0][0] * r[1]) / det;
+        iterations += 1;
+        let dz = -(j[1][1] * r[0] - j[0][1] * r[1]) / det;
+        let du = -(-j[1][0] * r[0] + j[0][0] * r[1]) / det;
         // Backtracking: accept the first step that reduces ‖r‖∞ enough.
         let mut alpha = 1.0;
         let mut accepted = None;
@@ -370,8 +399,12 @@ fn newton(
         }
         match accepted {
             Some((zt, ut, rt, nt)) => {
+                prev_norm = norm;
                 (z, u, r, norm) = (zt, ut, rt, nt);
+                fresh = false;
             }
+            // A stale Jacobian may point the wrong way: refresh and retry.
+            None if !fresh => jac = None,
             None => break NewtonStop::LineSearchFailed,
         }
     };

@@ -103,11 +103,27 @@ impl Bezier {
             return self.eval_de_casteljau(s);
         }
         let s = s.clamp(0.0, 1.0);
-        let mut b = 0.0;
-        for &a in self.power[..self.len].iter().rev() {
-            b = b * s + a;
-        }
-        b
+        // Up to the cubic the unused power coefficients are zero.
+        let a = &self.power;
+        ((a[3] * s + a[2]) * s + a[1]) * s + a[0]
+    }
+
+    /// Bounds on `|B'(s)|` and `|B''(s)|` over `[0, 1]`: the derivatives of
+    /// a Bézier polynomial are Bézier polynomials with coefficients
+    /// `n Δβ_i` and `n (n − 1) Δ²β_i`, bounded by their largest coefficient
+    /// (convex hull property).
+    pub fn derivative_bounds(&self) -> (f64, f64) {
+        let c = self.coeffs();
+        let n = (c.len() - 1) as f64;
+        let d1 = c
+            .windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .fold(0.0, f64::max);
+        let d2 = c
+            .windows(3)
+            .map(|w| (w[2] - 2.0 * w[1] + w[0]).abs())
+            .fold(0.0, f64::max);
+        (n * d1, n * (n - 1.0) * d2)
     }
 
     /// `B(s)` by de Casteljau's algorithm, the reference evaluation.
@@ -257,6 +273,18 @@ mod tests {
         assert!(worst <= 2.0, "{worst}");
         // Beyond ±π/2 the platform's functions are used.
         assert_eq!(sin_cos(2.0), 2f64.sin_cos());
+    }
+
+    #[test]
+    fn derivative_bounds_hold() {
+        // Smoothstep: B' = 6 s (1 − s) ≤ 1.5, |B''| = |6 − 12 s| ≤ 6; the
+        // hull bounds are 3 and 6.
+        let (d1, d2) = Bezier::CUBIC.derivative_bounds();
+        assert_eq!((d1, d2), (3.0, 6.0));
+        for i in 0..=100 {
+            let s = i as f64 / 100.0;
+            assert!(6.0 * s * (1.0 - s) <= d1 && (6.0 - 12.0 * s).abs() <= d2);
+        }
     }
 
     #[test]

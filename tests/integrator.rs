@@ -135,8 +135,8 @@ fn ballistic_touchdown_exact() {
 struct Dip;
 
 const DIP_EVENTS: [EventSpec; 2] = [
-    EventSpec::terminal(Direction::Falling).sampled(),
-    EventSpec::recorded(Direction::Either).sampled(),
+    EventSpec::terminal(Direction::Falling).sampled(f64::INFINITY),
+    EventSpec::recorded(Direction::Either).sampled(f64::INFINITY),
 ];
 const DIP_DOWN: f64 = 0.475;
 const DIP_UP: f64 = 0.495;

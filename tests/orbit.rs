@@ -274,4 +274,76 @@ fn map_work_pinned() {
     assert_eq!(r.rhs_evals, fast.rhs_evals);
     assert_eq!(r.rhs_evals, PINNED_MAP_EVALS);
 }
-const PINNED_MAP_EVALS: usize = 1850;
+const PINNED_MAP_EVALS: usize = 1814;
+
+/// A swing that carries the foot through the ground and out again before
+/// the leg reaches its touchdown angle: neutral angle 0.3 rad ahead,
+/// touchdown command 0.3 rad behind, apex between `l0 cos 0.3` and `l0`.
+/// The foot is lowest as the leg passes the vertical, so the guard dips
+/// through zero and back within about 10 ms, inside one integration step;
+/// that first, downward crossing is the touchdown. Checked against a fixed-step RK4 integration
+/// of the same flight on a 10 µs grid.
+#[test]
+fn touchdown_on_a_swing_dip_is_found() {
+    use slipsearch::integrate::{Dopri5, Options, Span, State, Stop, System};
+    use slipsearch::map::FLIGHT_H_MAX;
+    use slipsearch::model::{Flight, LegSwing, N};
+    // Without thrust the flight is a polynomial and the step control takes
+    // steps as long as the 20 ms bound, longer than the dip.
+    let mut p = Params::pogox();
+    p.theta_n = 0.3;
+    p.f_min = 0.0;
+    p.f_max = 0.0;
+    let (z0, u, h_d) = (0.346, -0.3, 0.346);
+    let leg = LegSwing::descent(&p, z0, 0.0, u, 0.0);
+    let flight = Flight::new(&p, Phase::Descent, leg, h_d, 0.0);
+    let guard = |t: f64, y: &State<N>| y[1] - p.l0 * leg.angle(t).cos();
+    let mut y = State::<N>::zeros();
+    y[1] = z0;
+    let (h, mut t) = (1e-5, 0.0);
+    let mut g_prev = guard(t, &y);
+    let mut k = [State::<N>::zeros(); 4];
+    let t_td = loop {
+        flight.rhs(t, &y, &mut k[0]);
+        flight.rhs(t + h / 2.0, &(y + k[0] * (h / 2.0)), &mut k[1]);
+        flight.rhs(t + h / 2.0, &(y + k[1] * (h / 2.0)), &mut k[2]);
+        flight.rhs(t + h, &(y + k[2] * h), &mut k[3]);
+        y += (k[0] + k[1] * 2.0 + k[2] * 2.0 + k[3]) * (h / 6.0);
+        t += h;
+        let g = guard(t, &y);
+        if g_prev > 0.0 && g <= 0.0 {
+            break t - h * g / (g - g_prev);
+        }
+        g_prev = g;
+        assert!(t < 1.0, "no touchdown in the reference");
+    };
+    // The reference touches down mid-swing, with the leg near vertical.
+    let t_end_swing = leg.end().unwrap();
+    assert!(t_td < t_end_swing, "{t_td}");
+    assert!(leg.angle(t_td).abs() < 0.2, "{}", leg.angle(t_td));
+
+    // The descent as the map integrates it: same options, breakpoint, step
+    // bound.
+    let mut ig = Dopri5::new(Options::new(p.rtol, p.atol));
+    let mut y0 = State::<N>::zeros();
+    y0[1] = z0;
+    let span = Span {
+        t_end: 10.0,
+        breakpoints: &[t_end_swing],
+        h_max: FLIGHT_H_MAX,
+    };
+    let out = ig.solve(&flight, 0.0, y0, span, &mut ()).unwrap();
+    assert_eq!(out.stop, Stop::Event(0));
+    assert!((out.t - t_td).abs() < 1e-6, "{} vs {t_td}", out.t);
+    // Without interior sampling the step would pass over the dip.
+    let mut blind = Options::new(p.rtol, p.atol);
+    blind.event_samples = 1;
+    let out = Dopri5::new(blind)
+        .solve(&flight, 0.0, y0, span, &mut ())
+        .unwrap();
+    assert!(
+        out.t > t_td + 1e-3,
+        "the dip was seen without sampling: {}",
+        out.t
+    );
+}

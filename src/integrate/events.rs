@@ -25,17 +25,20 @@ impl Direction {
 }
 
 /// One guard of a [`System`](super::System).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EventSpec {
     /// The crossing that fires the event.
     pub direction: Direction,
     /// Whether the integration stops there.
     pub terminal: bool,
-    /// Whether the guard must also be sampled inside each step (see
-    /// [`Options::event_samples`](super::Options::event_samples)), for guards
-    /// that can dip through zero and back within one step. A system none of
-    /// whose guards asks for it has its guards checked at step ends only.
-    pub interior: bool,
+    /// A bound `κ` on `|g''|` over the integration [guard units/s²], for
+    /// guards that can dip through zero and back within one step. A guard
+    /// lies above the chord between its step-end values less `κ h²/8`; when
+    /// that bound leaves no room for a hidden crossing the step is checked at
+    /// its ends only, otherwise every guard is sampled at
+    /// [`Options::event_samples`](super::Options::event_samples) points.
+    /// `0` means "check at step ends only", `f64::INFINITY` "always sample".
+    pub curvature: f64,
 }
 
 impl EventSpec {
@@ -44,7 +47,7 @@ impl EventSpec {
         EventSpec {
             direction,
             terminal: true,
-            interior: false,
+            curvature: 0.0,
         }
     }
 
@@ -53,15 +56,30 @@ impl EventSpec {
         EventSpec {
             direction,
             terminal: false,
-            interior: false,
+            curvature: 0.0,
         }
     }
 
-    /// The same event, also sampled inside each step.
-    pub const fn sampled(self) -> EventSpec {
-        EventSpec {
-            interior: true,
-            ..self
+    /// The same event, sampled inside any step where a guard with
+    /// `|g''| ≤ curvature` could cross zero unseen.
+    pub const fn sampled(self, curvature: f64) -> EventSpec {
+        EventSpec { curvature, ..self }
+    }
+
+    /// Whether a crossing in this direction could hide inside a step of
+    /// length `h` whose ends have guard values `a` and `b`.
+    #[inline]
+    pub(crate) fn may_hide(&self, a: f64, b: f64, h: f64) -> bool {
+        if self.curvature <= 0.0 {
+            return false;
+        }
+        let sag = self.curvature * h * h / 8.0;
+        let falling = a > 0.0 && b > 0.0 && a.min(b) <= sag;
+        let rising = a < 0.0 && b < 0.0 && -a.max(b) <= sag;
+        match self.direction {
+            Direction::Falling => falling,
+            Direction::Rising => rising,
+            Direction::Either => falling || rising,
         }
     }
 }

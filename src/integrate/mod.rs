@@ -225,6 +225,10 @@ impl<const N: usize> Step<'_, N> {
     pub fn y1(&self) -> &State<N> {
         self.y1
     }
+    /// The slope `f(t1, y1)` at the end of the step (the FSAL evaluation).
+    pub fn slope_end(&self) -> &State<N> {
+        &self.k[4]
+    }
     /// The step's dense output (computed on each call).
     pub fn dense(&self) -> Dense<N> {
         dense_output(self.t0, self.h, self.y0, self.y1, self.k1, self.k)
@@ -424,33 +428,35 @@ impl Dopri5 {
         let k1 = f;
         let mut k = [State::<N>::zeros(); 6];
         let mut yt = State::<N>::zeros();
+        // Six evaluations, counted at once.
+        self.stats.rhs_evals += 6;
         for i in 0..N {
             yt[i] = y[i] + h * (A21 * k1[i]);
         }
-        self.eval(sys, t + C2 * h, &yt, &mut k[0]);
+        sys.rhs(t + C2 * h, &yt, &mut k[0]);
         for i in 0..N {
             yt[i] = y[i] + h * (A31 * k1[i] + A32 * k[0][i]);
         }
-        self.eval(sys, t + C3 * h, &yt, &mut k[1]);
+        sys.rhs(t + C3 * h, &yt, &mut k[1]);
         for i in 0..N {
             yt[i] = y[i] + h * (A41 * k1[i] + A42 * k[0][i] + A43 * k[1][i]);
         }
-        self.eval(sys, t + C4 * h, &yt, &mut k[2]);
+        sys.rhs(t + C4 * h, &yt, &mut k[2]);
         for i in 0..N {
             yt[i] = y[i] + h * (A51 * k1[i] + A52 * k[0][i] + A53 * k[1][i] + A54 * k[2][i]);
         }
-        self.eval(sys, t + C5 * h, &yt, &mut k[3]);
+        sys.rhs(t + C5 * h, &yt, &mut k[3]);
         for i in 0..N {
             yt[i] = y[i]
                 + h * (A61 * k1[i] + A62 * k[0][i] + A63 * k[1][i] + A64 * k[2][i] + A65 * k[3][i]);
         }
-        self.eval(sys, t + h, &yt, &mut k[4]);
+        sys.rhs(t + h, &yt, &mut k[4]);
         let mut y1 = State::<N>::zeros();
         for i in 0..N {
             y1[i] = y[i]
                 + h * (A71 * k1[i] + A73 * k[1][i] + A74 * k[2][i] + A75 * k[3][i] + A76 * k[4][i]);
         }
-        self.eval(sys, t + h, &y1, &mut k[5]);
+        sys.rhs(t + h, &y1, &mut k[5]);
         let (rtol, atol) = (self.opts.rtol, self.opts.atol);
         let n_err = self.opts.error_components.min(N);
         let mut sum = 0.0;
@@ -515,8 +521,9 @@ impl Dopri5 {
     }
 
     /// Checks every guard over the accepted step (at `event_samples − 1`
-    /// interior points too when any guard is marked `interior`; all guards
-    /// are evaluated together anyway), reports the
+    /// interior points too when a guard's curvature bound leaves room for a
+    /// crossing hidden inside the step; all guards are evaluated together
+    /// anyway), reports the
     /// non-terminal events to `observer` in time order and returns the first
     /// terminal event, if any, with its time and state. Updates `g_prev` to
     /// the guard values at the end of the step.
@@ -536,13 +543,16 @@ impl Dopri5 {
         if n_ev == 0 {
             return None;
         }
-        let interior = specs.iter().any(|s| s.interior);
-        let samples = if interior {
+        let (t0, t1) = (step.t0, step.t1);
+        let mut g_end = [0.0; MAX_EVENTS];
+        sys.guards(t1, step.y1, &mut g_end);
+        self.stats.guard_evals += 1;
+        let hidden = (0..n_ev).any(|i| specs[i].may_hide(g_prev[i], g_end[i], t1 - t0));
+        let samples = if hidden {
             self.opts.event_samples.max(1)
         } else {
             1
         };
-        let (t0, t1) = (step.t0, step.t1);
         let mut dense: Option<Dense<N>> = None;
         let mut ta = t0;
         for j in 1..=samples {
@@ -552,14 +562,12 @@ impl Dopri5 {
             } else {
                 t0 + (t1 - t0) * (j as f64 / samples as f64)
             };
-            let yb = if last {
-                *step.y1
-            } else {
-                dense.get_or_insert_with(|| step.dense()).eval(tb)
-            };
-            let mut g_b = [0.0; MAX_EVENTS];
-            sys.guards(tb, &yb, &mut g_b);
-            self.stats.guard_evals += 1;
+            let mut g_b = g_end;
+            if !last {
+                let yb = dense.get_or_insert_with(|| step.dense()).eval(tb);
+                sys.guards(tb, &yb, &mut g_b);
+                self.stats.guard_evals += 1;
+            }
             // Crossings in this sub-interval, refined, in time order.
             let mut found: [(f64, usize); MAX_EVENTS] = [(f64::INFINITY, 0); MAX_EVENTS];
             let mut n_found = 0;
