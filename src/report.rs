@@ -153,13 +153,18 @@ impl OrbitSummary {
         );
         match (self.a, self.b, self.k, self.bz, self.j, self.eigenvalues) {
             (Some(a), Some(b), Some(k), Some(bz), Some(j), Some(e)) => {
-                let _ = writeln!(s, "  S2S              A   = {a:.7}");
-                let _ = writeln!(s, "                   B   = {b:.7} m/s/rad");
-                let _ = writeln!(s, "  deadbeat gain    K   = {k:.7} rad/(m/s)");
-                let _ = writeln!(s, "                   Bz  = {bz:.4e} m/rad");
+                // Six significant digits: step halving moves A, B and K by
+                // less than 1e-6 relative (tests/orbit.rs).
+                let _ = writeln!(s, "  S2S              A   = {}", sig(a, 6));
+                let _ = writeln!(s, "                   B   = {} m/s/rad", sig(b, 6));
+                let _ = writeln!(s, "  deadbeat gain    K   = {} rad/(m/s)", sig(k, 6));
+                // ∂z'/∂(z, xd, u) are ≈ 0 by design of the energy controller;
+                // their differences sit on the map's noise in z' (~1e-9 m),
+                // about ±1e-5 here, so two digits are all that is shown.
+                let _ = writeln!(s, "                   Bz  = {bz:.2e} m/rad");
                 let _ = writeln!(
                     s,
-                    "  J = ∂(z',xd')/∂(z,xd) = [[{:.4e}, {:.4e}], [{:.4e}, {:.4e}]]",
+                    "  J = ∂(z',xd')/∂(z,xd) = [[{:.2e}, {:.2e}], [{:.4e}, {:.5e}]]",
                     j[0][0], j[0][1], j[1][0], j[1][1]
                 );
                 let _ = writeln!(
@@ -213,12 +218,21 @@ impl OrbitSummary {
     }
 }
 
+/// `x` with `digits` significant digits, in fixed notation.
+fn sig(x: f64, digits: i32) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let decimals = (digits - 1 - x.abs().log10().floor() as i32).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
 fn fmt_complex(c: Complex) -> String {
     if c.im == 0.0 {
-        format!("{:.7}", c.re)
+        format!("{:.6}", c.re)
     } else {
         format!(
-            "{:.7} {} {:.7}i",
+            "{:.6} {} {:.6}i",
             c.re,
             if c.im < 0.0 { '−' } else { '+' },
             c.im.abs()
