@@ -9,8 +9,8 @@
 //! by Newton's method on a central-difference Jacobian with a backtracking
 //! line search on `‖r‖∞`, stopping at `‖r‖∞ ≤ 1e-9` (metres and metres per
 //! second mixed, as MODEL.md states it). The Jacobian (four map evaluations)
-//! is reused while the residual contracts at least tenfold per step and
-//! refreshed otherwise. The apex height is an unknown, so a
+//! is reused, with Broyden's rank-one update after each step, while the
+//! residual contracts at least tenfold per step, and recomputed otherwise. The apex height is an unknown, so a
 //! request the thrust bounds cannot sustain shows honestly as `z* < h_d`.
 //!
 //! First guess: `z = h_d` and the neutral-point angle
@@ -345,9 +345,10 @@ fn newton(
     let mut norm = max_norm(&r);
     let mut iterations = 0;
     let fd = settings.fd;
-    // The Jacobian is refreshed only when the residual stopped contracting
-    // by at least CONTRACTION per step (chord steps in between: Shamanskii's
-    // method, Kelley 1995 §5.4), or when a stale one fails the line search.
+    // The central-difference Jacobian is recomputed only when the residual
+    // stopped contracting by at least CONTRACTION per step, or when a reused
+    // one fails the line search; in between it is carried along with
+    // Broyden's update (Kelley 1995, §5.4 and ch. 7).
     const CONTRACTION: f64 = 0.1;
     let mut jac: Option<[[f64; 2]; 2]> = None;
     let mut fresh = false;
@@ -399,6 +400,21 @@ fn newton(
         }
         match accepted {
             Some((zt, ut, rt, nt)) => {
+                // Broyden's rank-one update keeps the reused Jacobian
+                // consistent with the step just taken:
+                // J += (Δr − J Δx) Δxᵀ / (Δxᵀ Δx).
+                let dx = [zt - z, ut - u];
+                let dr = [rt[0] - r[0], rt[1] - r[1]];
+                let dd = dx[0] * dx[0] + dx[1] * dx[1];
+                if dd > 0.0 {
+                    let mut jn = j;
+                    for row in 0..2 {
+                        let miss = dr[row] - (j[row][0] * dx[0] + j[row][1] * dx[1]);
+                        jn[row][0] += miss * dx[0] / dd;
+                        jn[row][1] += miss * dx[1] / dd;
+                    }
+                    jac = Some(jn);
+                }
                 prev_norm = norm;
                 (z, u, r, norm) = (zt, ut, rt, nt);
                 fresh = false;

@@ -48,7 +48,7 @@ impl EnergyShaping {
     /// [m] and vertical velocity `zd` [m/s].
     #[inline]
     pub fn energy(&self, z: f64, zd: f64) -> f64 {
-        0.5 * self.m * zd * zd + self.m * self.g_e * z
+        self.m * (0.5 * zd * zd + self.g_e * z)
     }
 
     /// The CLF constraint at `(z, zd)` with the leg (and thrust) at an angle
@@ -75,7 +75,16 @@ impl EnergyShaping {
         } else {
             f_ref
         };
-        f.clamp(self.f_min, self.f_max)
+        // `clamp` without its NaN and ordering checks (F_min ≤ F_max is
+        // validated); a NaN state gives a NaN thrust, which the integrator
+        // rejects.
+        if f < self.f_min {
+            self.f_min
+        } else if f > self.f_max {
+            self.f_max
+        } else {
+            f
+        }
     }
 }
 

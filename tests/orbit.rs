@@ -274,7 +274,7 @@ fn map_work_pinned() {
     assert_eq!(r.rhs_evals, fast.rhs_evals);
     assert_eq!(r.rhs_evals, PINNED_MAP_EVALS);
 }
-const PINNED_MAP_EVALS: usize = 1814;
+const PINNED_MAP_EVALS: usize = 1820;
 
 /// A swing that carries the foot through the ground and out again before
 /// the leg reaches its touchdown angle: neutral angle 0.3 rad ahead,

@@ -468,7 +468,10 @@ impl Dopri5 {
                     + E5 * k[3][i]
                     + E6 * k[4][i]
                     + E7 * k[5][i]);
-            let sc = atol + rtol * y[i].abs().max(y1[i].abs());
+            let (a, b) = (y[i].abs(), y1[i].abs());
+            // `f64::max` handles NaN, which costs; a NaN here makes `err`
+            // NaN anyway, and the step is rejected.
+            let sc = atol + rtol * if a > b { a } else { b };
             let r = e / sc;
             sum += r * r;
         }
