@@ -47,35 +47,15 @@ pub struct OrbitSummary {
     pub j: Option<[[f64; 2]; 2]>,
     /// Eigenvalues of `J` as `{re, im}`, the larger modulus first.
     pub eigenvalues: Option<[Complex; 2]>,
-    /// Descent duration [s].
-    pub t_descent: f64,
-    /// Stance duration [s].
-    pub t_stance: f64,
-    /// Ascent duration [s].
-    pub t_ascent: f64,
-    /// Touchdown angle actually reached [rad].
-    pub theta_td: f64,
-    /// Liftoff angle [rad].
-    pub theta_lo: f64,
-    /// Peak leg compression [m].
-    pub max_compression: f64,
-    /// Whether the compression stays within `s_max`.
-    pub stroke_ok: bool,
-    /// Peak thrust [N].
-    pub peak_thrust: f64,
-    /// Thrust impulse over one step [N·s].
-    pub thrust_impulse: f64,
-    /// Thrust work over one step [J].
-    pub thrust_work: f64,
-    /// Damper dissipation over one step [J].
-    pub damper_work: f64,
-    /// Spring energy lost at liftoff [J].
-    pub spring_loss: f64,
-    /// Apex-to-apex distance [m].
-    pub step_length: f64,
+    /// The report of one step at the orbit (flattened: `t_descent`,
+    /// `t_stance`, `t_ascent`, `theta_td`, `theta_lo`, `max_compression`,
+    /// `stroke_ok`, `peak_thrust`, `thrust_impulse`, `step_length`,
+    /// `rhs_evals` of that step, …).
+    #[serde(flatten)]
+    pub step: StepReport,
     /// Right-hand-side evaluations of the whole solve (Newton, report and
     /// S2S).
-    pub rhs_evals: usize,
+    pub solve_rhs_evals: usize,
     /// Warnings, as sentences.
     pub warnings: Vec<String>,
     /// Warnings, as data.
@@ -85,7 +65,6 @@ pub struct OrbitSummary {
 impl OrbitSummary {
     /// Flattens an orbit, its linearisation and the work it took.
     pub fn new(orbit: &Orbit, s2s: Option<&S2s>, rhs_evals: usize) -> OrbitSummary {
-        let st = &orbit.step;
         OrbitSummary {
             h_d: orbit.request.h_d,
             v_d: orbit.request.v_d,
@@ -102,20 +81,8 @@ impl OrbitSummary {
             bz: s2s.map(|s| s.bz),
             j: s2s.map(|s| s.j),
             eigenvalues: s2s.map(|s| s.eigenvalues),
-            t_descent: st.t_descent,
-            t_stance: st.t_stance,
-            t_ascent: st.t_ascent,
-            theta_td: st.theta_td,
-            theta_lo: st.theta_lo,
-            max_compression: st.max_compression,
-            stroke_ok: st.stroke_ok,
-            peak_thrust: st.peak_thrust,
-            thrust_impulse: st.thrust_impulse,
-            thrust_work: st.thrust_work,
-            damper_work: st.damper_work,
-            spring_loss: st.spring_loss,
-            step_length: st.step_length,
-            rhs_evals,
+            step: orbit.step,
+            solve_rhs_evals: rhs_evals,
             warnings: orbit.warnings.iter().map(|w| w.to_string()).collect(),
             warning_kinds: orbit.warnings.clone(),
         }
@@ -178,44 +145,49 @@ impl OrbitSummary {
                 let _ = writeln!(s, "  S2S              not available (linearisation failed)");
             }
         }
-        let _ = writeln!(
-            s,
-            "  phases           descent {:.4} s, stance {:.4} s, ascent {:.4} s",
-            self.t_descent, self.t_stance, self.t_ascent
-        );
-        let _ = writeln!(
-            s,
-            "  leg angles       touchdown {:.5} rad, liftoff {:.5} rad",
-            self.theta_td, self.theta_lo
-        );
-        let _ = writeln!(
-            s,
-            "  peak compression {:.5} m of {} m stroke ({})",
-            self.max_compression,
-            params.s_max,
-            if self.stroke_ok { "ok" } else { "EXCEEDED" }
-        );
-        let _ = writeln!(
-            s,
-            "  thrust           peak {:.4} N, impulse {:.5} N·s per step",
-            self.peak_thrust, self.thrust_impulse
-        );
+        write_step(&mut s, &self.step, params);
         let _ = writeln!(
             s,
             "  energy per step  thrust work {:.6} J = damper {:.6} J + leg spring {:.6} J",
-            self.thrust_work, self.damper_work, self.spring_loss
+            self.step.thrust_work, self.step.damper_work, self.step.spring_loss
         );
-        let _ = writeln!(s, "  step length      {:.5} m", self.step_length);
         let _ = writeln!(
             s,
-            "  work             {} right-hand-side evaluations",
-            self.rhs_evals
+            "  work             {} right-hand-side evaluations for the whole solve",
+            self.solve_rhs_evals
         );
         for w in &self.warnings {
             let _ = writeln!(s, "warning: {w}");
         }
         s
     }
+}
+
+/// The lines of a step report both summaries show.
+fn write_step(s: &mut String, st: &StepReport, params: &Params) {
+    let _ = writeln!(
+        s,
+        "  phases           descent {:.4} s, stance {:.4} s, ascent {:.4} s",
+        st.t_descent, st.t_stance, st.t_ascent
+    );
+    let _ = writeln!(
+        s,
+        "  leg angles       touchdown {:.5} rad, liftoff {:.5} rad; foot {:.5} m ahead of the apex",
+        st.theta_td, st.theta_lo, st.foot_x
+    );
+    let _ = writeln!(
+        s,
+        "  peak compression {:.5} m of {} m stroke ({})",
+        st.max_compression,
+        params.s_max,
+        if st.stroke_ok { "ok" } else { "EXCEEDED" }
+    );
+    let _ = writeln!(
+        s,
+        "  thrust           peak {:.4} N, impulse {:.5} N·s per step",
+        st.peak_thrust, st.thrust_impulse
+    );
+    let _ = writeln!(s, "  step length      {:.5} m", st.step_length);
 }
 
 /// `x` with `digits` significant digits, in fixed notation.
@@ -286,29 +258,7 @@ impl MapSummary {
             "  next apex        z' = {:.9} m, xd' = {:.9} m/s",
             st.z_next, st.v_next
         );
-        let _ = writeln!(
-            s,
-            "  phases           descent {:.4} s, stance {:.4} s, ascent {:.4} s",
-            st.t_descent, st.t_stance, st.t_ascent
-        );
-        let _ = writeln!(
-            s,
-            "  leg angles       touchdown {:.5} rad, liftoff {:.5} rad; foot at x = {:.5} m",
-            st.theta_td, st.theta_lo, st.foot_x
-        );
-        let _ = writeln!(
-            s,
-            "  peak compression {:.5} m of {} m stroke ({})",
-            st.max_compression,
-            params.s_max,
-            if st.stroke_ok { "ok" } else { "EXCEEDED" }
-        );
-        let _ = writeln!(
-            s,
-            "  thrust           peak {:.4} N, impulse {:.5} N·s",
-            st.peak_thrust, st.thrust_impulse
-        );
-        let _ = writeln!(s, "  step length      {:.5} m", st.step_length);
+        write_step(&mut s, st, params);
         let _ = writeln!(
             s,
             "  work             {} right-hand-side evaluations",
