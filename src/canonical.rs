@@ -10,9 +10,9 @@
 //! alone:
 //!
 //! ```text
-//! E   = ½ m vx² + m g y                  system energy            [J]
-//! vx  = sqrt(2 (E − m g y) / m)          forward speed at apex y  [m/s]
-//! y'  = P(y; α0)                         next apex height         [m]
+//! E   = ½ m vx² + m g y                  system energy            (J)
+//! vx  = sqrt(2 (E − m g y) / m)          forward speed at apex y  (m/s)
+//! y'  = P(y; α0)                         next apex height         (m)
 //! α0  = π/2 − u                          angle of attack from the ground;
 //!                                        u = leg angle from the vertical,
 //!                                        foot ahead (MODEL.md §1)
@@ -43,13 +43,13 @@ use crate::swing::Swing;
 /// The constants of the spring-mass model, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SlipConstants {
-    /// Mass `m` [kg], > 0.
+    /// Mass `m` (kg), > 0.
     pub m: f64,
-    /// Leg rest length `l0` [m], > 0.
+    /// Leg rest length `l0` (m), > 0.
     pub l0: f64,
-    /// Leg stiffness `k` [N/m], > 0.
+    /// Leg stiffness `k` (N/m), > 0.
     pub k: f64,
-    /// Gravity `g` [m/s²], > 0.
+    /// Gravity `g` (m/s²), > 0.
     pub g: f64,
 }
 
@@ -63,8 +63,8 @@ impl SlipConstants {
         g: 9.81,
     };
 
-    /// The system energy `E = ½ m v² + m g y` [J] of an apex at height `y`
-    /// [m] with forward speed `v` [m/s].
+    /// The system energy `E = ½ m v² + m g y` (J) of an apex at height `y`
+    /// (m) with forward speed `v` (m/s).
     pub fn energy(&self, v: f64, y: f64) -> f64 {
         0.5 * self.m * v * v + self.m * self.g * y
     }
@@ -98,7 +98,7 @@ pub enum CanonicalError {
     /// The system energy is not finite or not positive.
     #[error("system energy {energy} J must be finite and > 0")]
     InvalidEnergy {
-        /// The energy given [J].
+        /// The energy given (J).
         energy: f64,
     },
     /// A height or an angle is NaN or infinite.
@@ -112,15 +112,15 @@ pub enum CanonicalError {
     /// The apex lies above the height the energy can reach.
     #[error("apex height {y} m is above E/(m g) = {y_max} m: no forward speed is left")]
     AboveEnergy {
-        /// The apex height [m].
+        /// The apex height (m).
         y: f64,
-        /// `E/(m g)` [m].
+        /// `E/(m g)` (m).
         y_max: f64,
     },
     /// The step ended moving backwards or standing: not running.
     #[error("the step reverses: forward speed at the next apex {v_next} m/s ≤ 0")]
     Reversed {
-        /// Forward speed at the next apex [m/s].
+        /// Forward speed at the next apex (m/s).
         v_next: f64,
     },
     /// The one-step map failed (apex below touchdown height, the mass hit
@@ -140,14 +140,14 @@ pub enum CanonicalError {
     /// The band search needs a stable fixed point at its seed angle.
     #[error("no stable fixed point at the seed angle of attack {alpha_deg}°")]
     NoStableSeed {
-        /// The seed angle of attack [deg from the ground].
+        /// The seed angle of attack (deg from the ground).
         alpha_deg: f64,
     },
     /// The coarse scan found stable fixed points all the way to its reach
     /// (or to the end of the valid angles): the band has no edge there.
     #[error("stable fixed points persist up to {alpha_deg}°, the end of the search")]
     BandOpen {
-        /// The last angle scanned [deg from the ground].
+        /// The last angle scanned (deg from the ground).
         alpha_deg: f64,
     },
 }
@@ -155,13 +155,13 @@ pub enum CanonicalError {
 /// One fixed point `y* = P(y*)` of the return map at one angle of attack.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FixedPoint {
-    /// Apex height `y*` [m].
+    /// Apex height `y*` (m).
     pub y: f64,
-    /// Forward speed at the apex `vx(y*)` [m/s].
+    /// Forward speed at the apex `vx(y*)` (m/s).
     pub speed: f64,
-    /// Residual `P(y*) − y*` where the root finder stopped [m].
+    /// Residual `P(y*) − y*` where the root finder stopped (m).
     pub residual: f64,
-    /// Slope `dP/dy` at `y*` [-] (see [`ScanOptions::slope_step`]); NaN when
+    /// Slope `dP/dy` at `y*` (-) (see [`ScanOptions::slope_step`]); NaN when
     /// the map fails on both sides of the point.
     pub slope: f64,
     /// `|slope| < 1`: perturbations of the apex height decay.
@@ -171,7 +171,7 @@ pub struct FixedPoint {
 /// All fixed points found at one angle of attack.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FixedPointScan {
-    /// Angle of attack `α0` [rad from the ground].
+    /// Angle of attack `α0` (rad from the ground).
     pub alpha0: f64,
     /// Fixed points, by increasing height.
     pub points: Vec<FixedPoint>,
@@ -200,9 +200,9 @@ pub struct ScanOptions {
     /// densest just above the touchdown height, where the running fixed
     /// points of steep angles lie (a few mm above it).
     pub grid: usize,
-    /// Width of the bracket a fixed point is refined to [m] (> 0).
+    /// Width of the bracket a fixed point is refined to (m) (> 0).
     pub y_tol: f64,
-    /// Step `h` of the slope `P'(y)` [m]; `None` is `∛rtol · l0` (4.6e-4 m
+    /// Step `h` of the slope `P'(y)` (m); `None` is `∛rtol · l0` (4.6e-4 m
     /// for the preset). The slope is the central difference extrapolated
     /// once (Richardson), which cancels its `h²` error:
     ///
@@ -234,14 +234,14 @@ impl Default for ScanOptions {
 /// Angles in degrees from the ground.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BandOptions {
-    /// An angle inside the band [deg] (Seyfarth et al.: 68°).
+    /// An angle inside the band (deg) (Seyfarth et al.: 68°).
     pub seed_deg: f64,
-    /// Step of the coarse scan outward from the seed [deg] (> 0).
+    /// Step of the coarse scan outward from the seed (deg) (> 0).
     pub coarse_step_deg: f64,
-    /// Width to which each edge is bisected [deg] (> 0).
+    /// Width to which each edge is bisected (deg) (> 0).
     pub tol_deg: f64,
     /// How far the coarse scan goes from the seed on each side before it
-    /// gives up [deg] (> 0).
+    /// gives up (deg) (> 0).
     pub reach_deg: f64,
     /// How each angle is searched for fixed points.
     pub scan: ScanOptions,
@@ -281,11 +281,11 @@ impl EdgeKind {
 /// One edge of the stable band.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BandEdge {
-    /// The edge, midpoint of the final bracket [deg from the ground].
+    /// The edge, midpoint of the final bracket (deg from the ground).
     pub deg: f64,
-    /// Bracket side with a stable fixed point [deg].
+    /// Bracket side with a stable fixed point (deg).
     pub inside_deg: f64,
-    /// Bracket side without one [deg]; `|inside − outside| ≤ tol_deg`.
+    /// Bracket side without one (deg); `|inside − outside| ≤ tol_deg`.
     pub outside_deg: f64,
     /// The stable fixed point at `inside_deg`, the one closest to losing
     /// stability.
@@ -306,7 +306,7 @@ pub struct StableBand {
 }
 
 impl StableBand {
-    /// `(lo, hi)` [deg from the ground].
+    /// `(lo, hi)` (deg from the ground).
     pub fn degrees(&self) -> (f64, f64) {
         (self.lo.deg, self.hi.deg)
     }
@@ -321,7 +321,7 @@ pub struct CanonicalSlip {
 }
 
 impl CanonicalSlip {
-    /// The model with `constants` at system energy `energy` [J]. The
+    /// The model with `constants` at system energy `energy` (J). The
     /// parameters are validated (an invalid constant is named by its key).
     pub fn new(constants: SlipConstants, energy: f64) -> Result<CanonicalSlip, CanonicalError> {
         let params = constants.params();
@@ -354,40 +354,40 @@ impl CanonicalSlip {
         self.map.params()
     }
 
-    /// The system energy `E` [J].
+    /// The system energy `E` (J).
     pub fn energy(&self) -> f64 {
         self.energy
     }
 
-    /// Highest apex the energy reaches, `E/(m g)` [m].
+    /// Highest apex the energy reaches, `E/(m g)` (m).
     pub fn max_height(&self) -> f64 {
         self.energy / (self.constants.m * self.constants.g)
     }
 
-    /// Touchdown height `l0 sin α0` [m] for the angle of attack `alpha0`
-    /// [rad from the ground]: the lowest feasible apex (exclusive).
+    /// Touchdown height `l0 sin α0` (m) for the angle of attack `alpha0`
+    /// (rad from the ground): the lowest feasible apex (exclusive).
     pub fn touchdown_height(&self, alpha0: f64) -> f64 {
         self.constants.l0 * alpha0.sin()
     }
 
-    /// Forward speed `vx = sqrt(2 (E − m g y)/m)` [m/s] of an apex at height
-    /// `y` [m]; `None` above `E/(m g)` or for a non-finite `y`.
+    /// Forward speed `vx = sqrt(2 (E − m g y)/m)` (m/s) of an apex at height
+    /// `y` (m); `None` above `E/(m g)` or for a non-finite `y`.
     pub fn speed_at(&self, y: f64) -> Option<f64> {
         let c = &self.constants;
         let v2 = 2.0 * (self.energy - c.m * c.g * y) / c.m;
         (y.is_finite() && v2 >= 0.0).then(|| v2.sqrt())
     }
 
-    /// The full report of one step from the apex at height `y` [m] with the
-    /// angle of attack `alpha0` [rad from the ground].
+    /// The full report of one step from the apex at height `y` (m) with the
+    /// angle of attack `alpha0` (rad from the ground).
     pub fn step(&mut self, y: f64, alpha0: f64) -> Result<StepReport, CanonicalError> {
         let (apex, u) = self.input(y, alpha0)?;
         let report = self.map.step(apex, u, y)?;
         forward(report)
     }
 
-    /// The return map `y' = P(y; α0)` [m] for the apex height `y` [m] and
-    /// the angle of attack `alpha0` [rad from the ground].
+    /// The return map `y' = P(y; α0)` (m) for the apex height `y` (m) and
+    /// the angle of attack `alpha0` (rad from the ground).
     pub fn return_map(&mut self, y: f64, alpha0: f64) -> Result<f64, CanonicalError> {
         let (apex, u) = self.input(y, alpha0)?;
         // The desired height is irrelevant: the thrust bounds are [0, 0].
@@ -409,7 +409,7 @@ impl CanonicalSlip {
     }
 
     /// All fixed points of the return map at the angle of attack `alpha0`
-    /// [rad from the ground].
+    /// (rad from the ground).
     ///
     /// ```text
     /// g(y) = P(y) − y   sampled on the grid of ScanOptions::grid
@@ -502,7 +502,7 @@ impl CanonicalSlip {
         Ok(scan)
     }
 
-    /// The band of angles of attack [deg from the ground] in which a stable
+    /// The band of angles of attack (deg from the ground) in which a stable
     /// fixed point exists, around `options.seed_deg`:
     ///
     /// ```text

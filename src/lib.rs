@@ -1,5 +1,47 @@
 //! slipsearch: periodic hopping orbits and step-to-step gains for the
-//! energy-controlled damped SLIP (PogoX).
+//! energy-controlled damped SLIP of PogoX (Wang, Kang, Chen & Xiong,
+//! *Terrestrial Locomotion of PogoX*), as specified in `MODEL.md`.
+//!
+//! The modules follow the data through the pipeline:
+//!
+//! ```text
+//! params ──▶ model (swing, thrust) ──▶ integrate ──▶ map ──▶ orbit ──▶ s2s ──▶ report
+//! Params     Flight / Stance           Dopri5        P(z,xd,u)  (z*, u*)  A, B, K, J
+//! ```
+//!
+//! * [`params`]: one validated [`Params`](params::Params) struct, the `pogox`
+//!   preset, TOML files and `key=value` overrides.
+//! * [`swing`], [`thrust`]: the swing-leg trajectory and the CLF-QP energy
+//!   controller in closed form.
+//! * [`model`]: the phases (descent, stance, ascent) as systems with their
+//!   right-hand sides and guards.
+//! * [`integrate`]: the Dormand–Prince 5(4) integrator with PI step control,
+//!   dense output and directional events, fixed-size and allocation-free.
+//! * [`map`]: the apex-to-apex Poincaré map and its per-step report.
+//! * [`orbit`]: periodic orbits by Newton's method with a line search.
+//! * [`s2s`]: the step-to-step linearisation and the deadbeat gain.
+//! * [`canonical`]: the conservative SLIP's apex-height return map, for the
+//!   validation against Seyfarth et al. (2003).
+//! * [`report`]: what the command line prints.
+//!
+//! ```
+//! use slipsearch::map::PoincareMap;
+//! use slipsearch::orbit::{self, Guess, OrbitRequest, SolverSettings};
+//! use slipsearch::params::Params;
+//! use slipsearch::s2s;
+//!
+//! let mut map = PoincareMap::new(Params::pogox());
+//! let request = OrbitRequest { h_d: 1.1, v_d: 0.5 };
+//! let settings = SolverSettings::default();
+//! let orbit = orbit::solve(&mut map, request, Guess::NeutralPoint, &settings)?;
+//! assert!(orbit.converged && orbit.residual <= 1e-9);
+//! let lin = s2s::linearize(&mut map, &orbit, settings.fd)?;
+//! // Open-loop unstable, made deadbeat by K = −A/B.
+//! assert!(lin.a > 1.0);
+//! assert!((lin.a + lin.b * lin.k).abs() < 1e-12);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
 pub mod canonical;
 pub mod integrate;
 pub mod map;

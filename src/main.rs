@@ -27,10 +27,10 @@ enum Command {
     /// Find the periodic orbit for an apex height and forward velocity, with
     /// its step-to-step dynamics A, B and the deadbeat gain K.
     Orbit {
-        /// Desired apex height h_d [m].
+        /// Desired apex height h_d (m).
         #[arg(long, allow_hyphen_values = true)]
         height: f64,
-        /// Desired apex forward velocity v_d [m/s].
+        /// Desired apex forward velocity v_d (m/s).
         #[arg(long, allow_hyphen_values = true)]
         vel: f64,
         #[command(flatten)]
@@ -38,17 +38,17 @@ enum Command {
     },
     /// Evaluate the apex-to-apex Poincaré map once.
     Map {
-        /// Apex height z [m].
+        /// Apex height z (m).
         #[arg(long, allow_hyphen_values = true)]
         z: f64,
-        /// Apex forward velocity xd [m/s].
+        /// Apex forward velocity xd (m/s).
         #[arg(long, allow_hyphen_values = true)]
         vel: f64,
         /// Touchdown angle from the vertical, foot ahead positive: radians,
         /// or degrees with a `deg` suffix (e.g. 2deg).
         #[arg(long, allow_hyphen_values = true)]
         u: String,
-        /// Desired apex height of the energy controller h_d [m] (default: z).
+        /// Desired apex height of the energy controller h_d (m) (default: z).
         #[arg(long, allow_hyphen_values = true)]
         height: Option<f64>,
         #[command(flatten)]

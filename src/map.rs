@@ -15,10 +15,10 @@ use crate::model::{ix, Flight, LegSwing, Phase, Stance, GROUND, N, N_MECHANICS, 
 use crate::params::Params;
 use serde::Serialize;
 
-/// A phase that runs longer than this has failed (MODEL.md §3) [s].
+/// A phase that runs longer than this has failed (MODEL.md §3) (s).
 pub const PHASE_TIMEOUT: f64 = 10.0;
 
-/// Largest integration step in flight [s]. Guards are sampled four times per
+/// Largest integration step in flight (s). Guards are sampled four times per
 /// step, so a touchdown guard that dips below zero and back for longer than
 /// 5 ms inside one step is still caught.
 pub const FLIGHT_H_MAX: f64 = 0.02;
@@ -26,9 +26,9 @@ pub const FLIGHT_H_MAX: f64 = 0.02;
 /// An apex state: height and horizontal velocity (`zd = 0`; `x` is cyclic).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Apex {
-    /// Apex height `z` [m].
+    /// Apex height `z` (m).
     pub z: f64,
-    /// Horizontal velocity `xd` [m/s].
+    /// Horizontal velocity `xd` (m/s).
     pub xd: f64,
 }
 
@@ -67,43 +67,43 @@ pub enum MapError {
 /// from apex `k`; positions are relative to the apex `x`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct StepReport {
-    /// Next apex height [m].
+    /// Next apex height (m).
     pub z_next: f64,
-    /// Next apex horizontal velocity [m/s].
+    /// Next apex horizontal velocity (m/s).
     pub v_next: f64,
-    /// Duration of descent [s].
+    /// Duration of descent (s).
     pub t_descent: f64,
-    /// Duration of stance [s].
+    /// Duration of stance (s).
     pub t_stance: f64,
-    /// Duration of ascent [s].
+    /// Duration of ascent (s).
     pub t_ascent: f64,
-    /// Leg angle at touchdown [rad].
+    /// Leg angle at touchdown (rad).
     pub theta_td: f64,
-    /// Leg angle at liftoff [rad].
+    /// Leg angle at liftoff (rad).
     pub theta_lo: f64,
-    /// Foot position `x_f` [m].
+    /// Foot position `x_f` (m).
     pub foot_x: f64,
-    /// Velocity at touchdown `(xd, zd)` [m/s].
+    /// Velocity at touchdown `(xd, zd)` (m/s).
     pub v_td: [f64; 2],
-    /// Velocity at liftoff `(xd, zd)` [m/s].
+    /// Velocity at liftoff `(xd, zd)` (m/s).
     pub v_lo: [f64; 2],
-    /// Peak leg compression `l0 − min l` [m].
+    /// Peak leg compression `l0 − min l` (m).
     pub max_compression: f64,
     /// Whether the peak compression stays within the stroke `s_max`.
     pub stroke_ok: bool,
-    /// Compression left in the leg at liftoff `s_lo` [m].
+    /// Compression left in the leg at liftoff `s_lo` (m).
     pub s_lo: f64,
-    /// Peak thrust, over the ends of every accepted step [N].
+    /// Peak thrust, over the ends of every accepted step (N).
     pub peak_thrust: f64,
-    /// Thrust impulse `∫ F_t dt` over the step [N·s].
+    /// Thrust impulse `∫ F_t dt` over the step (N·s).
     pub thrust_impulse: f64,
-    /// Work done by the thrust [J].
+    /// Work done by the thrust (J).
     pub thrust_work: f64,
-    /// Energy dissipated by the damper [J].
+    /// Energy dissipated by the damper (J).
     pub damper_work: f64,
-    /// Spring energy lost with the massless leg at liftoff `½ k s_lo²` [J].
+    /// Spring energy lost with the massless leg at liftoff `½ k s_lo²` (J).
     pub spring_loss: f64,
-    /// Horizontal distance from apex to apex [m].
+    /// Horizontal distance from apex to apex (m).
     pub step_length: f64,
     /// Right-hand-side evaluations.
     pub rhs_evals: usize,
@@ -190,8 +190,8 @@ impl PoincareMap {
         self.work = 0;
     }
 
-    /// One step from `apex` with touchdown command `u` [rad] towards the
-    /// desired apex height `h_d` [m], on flat ground at height 0, with the
+    /// One step from `apex` with touchdown command `u` (rad) towards the
+    /// desired apex height `h_d` (m), on flat ground at height 0, with the
     /// full report.
     pub fn step(&mut self, apex: Apex, u: f64, h_d: f64) -> Result<StepReport, MapError> {
         self.run::<N>(apex, u, h_d)

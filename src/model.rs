@@ -7,9 +7,9 @@
 //!
 //! ```text
 //! y = [x, z, xd, zd, J, W_t, W_d]
-//!   J   = ∫ F_t dt          thrust impulse              [N·s]
-//!   W_t = ∫ F_t (e · v) dt  work done by the thrust     [J]
-//!   W_d = ∫ d ld² dt        energy the damper dissipates [J]
+//!   J   = ∫ F_t dt          thrust impulse              (N·s)
+//!   W_t = ∫ F_t (e · v) dt  work done by the thrust     (J)
+//!   W_d = ∫ d ld² dt        energy the damper dissipates (J)
 //!
 //! flight:  m xdd = −F_t sin θ(t),   m zdd = F_t cos θ(t) − m g
 //! stance:  r = p − p_f,  l = |r|,  e = r/l,  ld = e · v
@@ -30,19 +30,19 @@ pub const N_MECHANICS: usize = 4;
 
 /// Indices into the planar state.
 pub mod ix {
-    /// Horizontal position `x` [m].
+    /// Horizontal position `x` (m).
     pub const X: usize = 0;
-    /// Height `z` [m].
+    /// Height `z` (m).
     pub const Z: usize = 1;
-    /// Horizontal velocity `xd` [m/s].
+    /// Horizontal velocity `xd` (m/s).
     pub const XD: usize = 2;
-    /// Vertical velocity `zd` [m/s].
+    /// Vertical velocity `zd` (m/s).
     pub const ZD: usize = 3;
-    /// Thrust impulse `∫ F_t dt` [N·s].
+    /// Thrust impulse `∫ F_t dt` (N·s).
     pub const IMPULSE: usize = 4;
-    /// Thrust work `∫ F_t (e · v) dt` [J].
+    /// Thrust work `∫ F_t (e · v) dt` (J).
     pub const THRUST_WORK: usize = 5;
-    /// Damper dissipation `∫ d ld² dt` [J].
+    /// Damper dissipation `∫ d ld² dt` (J).
     pub const DAMPER_WORK: usize = 6;
 }
 
@@ -85,25 +85,25 @@ impl core::fmt::Display for Phase {
 /// A held leg is `from = to`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LegSwing {
-    /// Angle at `t0` [rad].
+    /// Angle at `t0` (rad).
     from: f64,
-    /// Angle at and after `t0 + duration` [rad].
+    /// Angle at and after `t0 + duration` (rad).
     to: f64,
     /// `sin to`, `cos to`, kept for the held part.
     sin_cos_to: (f64, f64),
-    /// Start time [s].
+    /// Start time (s).
     t0: f64,
-    /// Swing duration [s] (> 0).
+    /// Swing duration (s) (> 0).
     duration: f64,
-    /// `1/duration` [1/s].
+    /// `1/duration` (1/s).
     rate: f64,
     /// Swing polynomial.
     bezier: Bezier,
 }
 
 impl LegSwing {
-    /// A swing from `from` to `to` [rad] starting at `t0` [s] and lasting
-    /// `duration` [s] along `bezier`.
+    /// A swing from `from` to `to` (rad) starting at `t0` (s) and lasting
+    /// `duration` (s) along `bezier`.
     pub fn new(from: f64, to: f64, t0: f64, duration: f64, bezier: Bezier) -> LegSwing {
         LegSwing {
             from,
@@ -121,8 +121,8 @@ impl LegSwing {
         LegSwing::new(angle, angle, 0.0, 1.0, Bezier::CUBIC)
     }
 
-    /// The ascent swing from the liftoff angle `theta_lo` [rad] at `t_lo`
-    /// [s] with vertical liftoff velocity `zd_lo` [m/s] (MODEL.md §3).
+    /// The ascent swing from the liftoff angle `theta_lo` (rad) at `t_lo`
+    /// (s) with vertical liftoff velocity `zd_lo` (m/s) (MODEL.md §3).
     pub fn ascent(params: &Params, theta_lo: f64, t_lo: f64, zd_lo: f64) -> LegSwing {
         match params.swing {
             Swing::Hold => LegSwing::hold(theta_lo),
@@ -136,8 +136,8 @@ impl LegSwing {
         }
     }
 
-    /// The descent swing from apex height `z_apex` [m] at `t_apex` [s] to
-    /// the touchdown command `u` [rad] over ground at height `z_g` [m].
+    /// The descent swing from apex height `z_apex` (m) at `t_apex` (s) to
+    /// the touchdown command `u` (rad) over ground at height `z_g` (m).
     pub fn descent(params: &Params, z_apex: f64, t_apex: f64, u: f64, z_g: f64) -> LegSwing {
         match params.swing {
             Swing::Hold => LegSwing::hold(u),
@@ -154,7 +154,7 @@ impl LegSwing {
         }
     }
 
-    /// The leg angle at time `t` [rad].
+    /// The leg angle at time `t` (rad).
     #[inline]
     pub fn angle(&self, t: f64) -> f64 {
         if self.from == self.to {
@@ -172,7 +172,7 @@ impl LegSwing {
         swing::sin_cos(self.angle(t))
     }
 
-    /// Bounds on the leg's angular rate [rad/s] and acceleration [rad/s²]
+    /// Bounds on the leg's angular rate (rad/s) and acceleration (rad/s²)
     /// over the swing, from the Bézier derivative bounds.
     pub fn rate_bounds(&self) -> (f64, f64) {
         if self.from == self.to {
@@ -183,7 +183,7 @@ impl LegSwing {
         (span * d1 * self.rate, span * d2 * self.rate * self.rate)
     }
 
-    /// The time the swing ends [s], where the right-hand side is not smooth;
+    /// The time the swing ends (s), where the right-hand side is not smooth;
     /// `None` for a held leg.
     pub fn end(&self) -> Option<f64> {
         (self.from != self.to).then_some(self.t0 + self.duration)
@@ -199,11 +199,11 @@ pub struct Flight {
     pub leg: LegSwing,
     /// The energy controller (with `F_ref = F_min`).
     pub energy: EnergyShaping,
-    /// `1/m` [1/kg], gravity [m/s²], rest length [m].
+    /// `1/m` (1/kg), gravity (m/s²), rest length (m).
     inv_m: f64,
     g: f64,
     l0: f64,
-    /// Ground height [m].
+    /// Ground height (m).
     pub z_g: f64,
     /// The guards: apex (ascent) or touchdown (descent). The touchdown
     /// guard `z − l0 cos θ(t) − z_g` moves with the swing leg and can dip
@@ -230,7 +230,7 @@ pub const PEAK_COMPRESSION: usize = 2;
 
 impl Flight {
     /// A flight phase of the model with `params` towards the desired apex
-    /// height `h_d` [m].
+    /// height `h_d` (m).
     pub fn new(params: &Params, phase: Phase, leg: LegSwing, h_d: f64, z_g: f64) -> Flight {
         let events = match phase {
             Phase::Ascent => ASCENT_EVENTS,
@@ -253,7 +253,7 @@ impl Flight {
         }
     }
 
-    /// The thrust [N] at time `t` in state `y`.
+    /// The thrust (N) at time `t` in state `y`.
     #[inline]
     pub fn thrust<const M: usize>(&self, t: f64, y: &State<M>) -> f64 {
         let (_, c) = self.leg.sin_cos(t);
@@ -263,7 +263,7 @@ impl Flight {
 }
 
 /// The energy controller of the continuous model for apex height `h_d`
-/// [m]: `E_d = m g_e h_d`.
+/// (m): `E_d = m g_e h_d`.
 pub fn energy_shaping(params: &Params, h_d: f64) -> EnergyShaping {
     let g_e = params.g_e();
     EnergyShaping {
@@ -324,7 +324,7 @@ impl<const M: usize> System<M> for Flight {
 /// thrust held at `F_min`.
 #[derive(Clone, Copy, Debug)]
 pub struct Stance {
-    /// Foot position `(x_f, z_f)` [m].
+    /// Foot position `(x_f, z_f)` (m).
     pub foot: [f64; 2],
     inv_m: f64,
     g: f64,
@@ -345,13 +345,13 @@ const STANCE_EVENTS: [EventSpec; 3] = [
 /// The leg geometry in stance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LegState {
-    /// Leg length `l` [m].
+    /// Leg length `l` (m).
     pub length: f64,
     /// Unit vector from foot to mass `e`.
     pub e: [f64; 2],
-    /// Leg length rate `ld` [m/s].
+    /// Leg length rate `ld` (m/s).
     pub rate: f64,
-    /// Spring-damper force `F_s = k (l0 − l) − d ld` [N].
+    /// Spring-damper force `F_s = k (l0 − l) − d ld` (N).
     pub force: f64,
 }
 
@@ -386,7 +386,7 @@ impl Stance {
         }
     }
 
-    /// The leg angle from the vertical [rad], positive with the foot ahead.
+    /// The leg angle from the vertical (rad), positive with the foot ahead.
     pub fn angle<const M: usize>(&self, y: &State<M>) -> f64 {
         (self.foot[0] - y[ix::X]).atan2(y[ix::Z] - self.foot[1])
     }

@@ -25,7 +25,7 @@ use serde::Serialize;
 /// Residual max-norm at which Newton stops (MODEL.md §6).
 pub const RESIDUAL_TOL: f64 = 1e-9;
 
-/// An orbit whose apex misses `h_d` by more than this is flagged [m].
+/// An orbit whose apex misses `h_d` by more than this is flagged (m).
 pub const HEIGHT_WARN: f64 = 0.01;
 
 /// Finite-difference steps, for the Newton Jacobian and the S2S
@@ -39,11 +39,11 @@ pub const HEIGHT_WARN: f64 = 0.01;
 /// relative (a test checks it), well below the seven digits printed.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct FdSteps {
-    /// Step in apex height [m].
+    /// Step in apex height (m).
     pub z: f64,
-    /// Step in apex velocity [m/s].
+    /// Step in apex velocity (m/s).
     pub v: f64,
-    /// Step in touchdown angle [rad].
+    /// Step in touchdown angle (rad).
     pub u: f64,
 }
 
@@ -92,9 +92,9 @@ impl Default for SolverSettings {
 /// A requested orbit: desired apex height and forward velocity.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct OrbitRequest {
-    /// Desired apex height `h_d` [m].
+    /// Desired apex height `h_d` (m).
     pub h_d: f64,
-    /// Desired apex forward velocity `v_d` [m/s].
+    /// Desired apex forward velocity `v_d` (m/s).
     pub v_d: f64,
 }
 
@@ -103,7 +103,7 @@ pub struct OrbitRequest {
 pub enum Guess {
     /// `z = h_d`, `u = asin(v_d T_s / (2 l0))`, then continuation if needed.
     NeutralPoint,
-    /// A given starting point (e.g. a neighbour's solution) [m], [rad].
+    /// A given starting point (e.g. a neighbour's solution) (m), (rad).
     At { z: f64, u: f64 },
 }
 
@@ -193,11 +193,11 @@ pub struct Orbit {
     pub converged: bool,
     /// Why Newton stopped.
     pub stop: NewtonStop,
-    /// Apex height of the orbit `z*` [m].
+    /// Apex height of the orbit `z*` (m).
     pub z_star: f64,
-    /// Touchdown angle of the orbit `u*` [rad].
+    /// Touchdown angle of the orbit `u*` (rad).
     pub u_star: f64,
-    /// `z* − h_d` [m].
+    /// `z* − h_d` (m).
     pub height_error: f64,
     /// `‖r(z*, u*)‖∞`.
     pub residual: f64,
@@ -260,7 +260,7 @@ pub fn solve(
     }
 }
 
-/// The neutral-point touchdown angle `asin(v T_s / (2 l0))` [rad], clamped
+/// The neutral-point touchdown angle `asin(v T_s / (2 l0))` (rad), clamped
 /// to a realistic leg angle.
 pub fn neutral_angle(p: &crate::params::Params, v: f64) -> f64 {
     (v * p.stance_time() / (2.0 * p.l0)).clamp(-0.9, 0.9).asin()

@@ -22,42 +22,42 @@ use crate::swing::{Bezier, Swing};
 /// [`Params::validate`]; everything downstream assumes a validated struct.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Params {
-    /// Mass `m` [kg]. Must be > 0.
+    /// Mass `m` (kg). Must be > 0.
     pub m: f64,
-    /// Gravity `g` [m/s²]. Must be > 0.
+    /// Gravity `g` (m/s²). Must be > 0.
     pub g: f64,
-    /// Leg stiffness `k` [N/m]. Must be > 0.
+    /// Leg stiffness `k` (N/m). Must be > 0.
     pub k: f64,
-    /// Leg damping `d` [N·s/m]. Must be ≥ 0.
+    /// Leg damping `d` (N·s/m). Must be ≥ 0.
     pub d: f64,
-    /// Leg rest length `l0`, CoM to foot [m]. Must be > 0.
+    /// Leg rest length `l0`, CoM to foot (m). Must be > 0.
     pub l0: f64,
-    /// Leg stroke limit `s_max` [m]: the largest compression the hollow
+    /// Leg stroke limit `s_max` (m): the largest compression the hollow
     /// support allows. Must be in (0, l0].
     pub s_max: f64,
-    /// Minimum total thrust `F_min` [N]. Must be ≥ 0 and < m g (so the
+    /// Minimum total thrust `F_min` (N). Must be ≥ 0 and < m g (so the
     /// equivalent gravity `g_e = g − F_min/m` is positive).
     pub f_min: f64,
-    /// Maximum total thrust `F_max` [N]. Must be ≥ `F_min`.
+    /// Maximum total thrust `F_max` (N). Must be ≥ `F_min`.
     pub f_max: f64,
-    /// CLF convergence rate `γ` [1/s]. Must be > 0.
+    /// CLF convergence rate `γ` (1/s). Must be > 0.
     pub gamma: f64,
-    /// CLF-QP smoothing weight `p` [J²·s⁻²·N⁻²]. Must be ≥ 0.
+    /// CLF-QP smoothing weight `p` (J²·s⁻²·N⁻²). Must be ≥ 0.
     pub p: f64,
-    /// Neutral leg angle at apex `θn` [rad], from the vertical, positive with
+    /// Neutral leg angle at apex `θn` (rad), from the vertical, positive with
     /// the foot ahead. Must be in (−π/2, π/2).
     pub theta_n: f64,
-    /// Ascent swing fraction `c_up` [-]. Must be in (0, 1].
+    /// Ascent swing fraction `c_up` (-). Must be in (0, 1].
     pub c_up: f64,
-    /// Descent swing fraction `c_down` [-]. Must be in (0, 1].
+    /// Descent swing fraction `c_down` (-). Must be in (0, 1].
     pub c_down: f64,
-    /// Swing Bézier coefficients `β` [-]. Must start at 0 and end at 1.
+    /// Swing Bézier coefficients `β` (-). Must start at 0 and end at 1.
     pub bezier: Bezier,
     /// Swing mode.
     pub swing: Swing,
-    /// Relative integration tolerance [-]. Must be in (0, 1).
+    /// Relative integration tolerance (-). Must be in (0, 1).
     pub rtol: f64,
-    /// Absolute integration tolerance [state units]. Must be > 0.
+    /// Absolute integration tolerance (state units). Must be > 0.
     pub atol: f64,
 }
 
@@ -85,17 +85,17 @@ impl Params {
         }
     }
 
-    /// Equivalent gravity `g_e = g − F_min/m` [m/s²] (paper, Remark 1).
+    /// Equivalent gravity `g_e = g − F_min/m` (m/s²) (paper, Remark 1).
     pub fn g_e(&self) -> f64 {
         self.g - self.f_min / self.m
     }
 
-    /// Thrust-to-weight ratio `F_max/(m g)` [-].
+    /// Thrust-to-weight ratio `F_max/(m g)` (-).
     pub fn twr(&self) -> f64 {
         self.f_max / (self.m * self.g)
     }
 
-    /// Stance half-period of the undamped spring `T_s = π sqrt(m/k)` [s].
+    /// Stance half-period of the undamped spring `T_s = π sqrt(m/k)` (s).
     pub fn stance_time(&self) -> f64 {
         core::f64::consts::PI * (self.m / self.k).sqrt()
     }

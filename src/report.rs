@@ -12,19 +12,19 @@ use std::fmt::Write as _;
 /// prints it.
 #[derive(Clone, Debug, Serialize)]
 pub struct OrbitSummary {
-    /// Desired apex height [m].
+    /// Desired apex height (m).
     pub h_d: f64,
-    /// Desired apex velocity [m/s].
+    /// Desired apex velocity (m/s).
     pub v_d: f64,
     /// Whether Newton met the residual tolerance.
     pub converged: bool,
     /// Why Newton stopped.
     pub stop: crate::orbit::NewtonStop,
-    /// Apex height of the orbit [m].
+    /// Apex height of the orbit (m).
     pub z_star: f64,
-    /// Touchdown angle of the orbit [rad].
+    /// Touchdown angle of the orbit (rad).
     pub u_star: f64,
-    /// `z* − h_d` [m].
+    /// `z* − h_d` (m).
     pub height_error: f64,
     /// `‖r‖∞` at the returned point.
     pub residual: f64,
@@ -33,13 +33,13 @@ pub struct OrbitSummary {
     /// `A = ∂xd'/∂xd` (None when the linearisation failed).
     #[serde(rename = "A")]
     pub a: Option<f64>,
-    /// `B = ∂xd'/∂u` [m/s/rad].
+    /// `B = ∂xd'/∂u` (m/s/rad).
     #[serde(rename = "B")]
     pub b: Option<f64>,
-    /// `K = −A/B` [rad/(m/s)].
+    /// `K = −A/B` (rad/(m/s)).
     #[serde(rename = "K")]
     pub k: Option<f64>,
-    /// `Bz = ∂z'/∂u` [m/rad].
+    /// `Bz = ∂z'/∂u` (m/rad).
     #[serde(rename = "Bz")]
     pub bz: Option<f64>,
     /// `J = ∂(z', xd')/∂(z, xd)`, row-major.
@@ -215,13 +215,13 @@ fn fmt_complex(c: Complex) -> String {
 /// One map step, as `slipsearch map --json` prints it.
 #[derive(Clone, Debug, Serialize)]
 pub struct MapSummary {
-    /// Apex height in [m].
+    /// Apex height in (m).
     pub z: f64,
-    /// Apex velocity in [m/s].
+    /// Apex velocity in (m/s).
     pub v: f64,
-    /// Touchdown command [rad].
+    /// Touchdown command (rad).
     pub u: f64,
-    /// Desired apex height of the energy controller [m].
+    /// Desired apex height of the energy controller (m).
     pub h_d: f64,
     /// Everything the step reports (flattened).
     #[serde(flatten)]

@@ -26,16 +26,16 @@ pub struct Complex {
 /// The linearised apex-to-apex dynamics at an orbit.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct S2s {
-    /// `A = ∂xd'/∂xd` [-].
+    /// `A = ∂xd'/∂xd` (-).
     #[serde(rename = "A")]
     pub a: f64,
-    /// `B = ∂xd'/∂u` [m/s/rad].
+    /// `B = ∂xd'/∂u` (m/s/rad).
     #[serde(rename = "B")]
     pub b: f64,
-    /// Deadbeat gain `K = −A/B` [rad/(m/s)].
+    /// Deadbeat gain `K = −A/B` (rad/(m/s)).
     #[serde(rename = "K")]
     pub k: f64,
-    /// `Bz = ∂z'/∂u` [m/rad].
+    /// `Bz = ∂z'/∂u` (m/rad).
     #[serde(rename = "Bz")]
     pub bz: f64,
     /// `J = ∂(z', xd')/∂(z, xd)`, row-major.

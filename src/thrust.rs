@@ -18,17 +18,17 @@
 /// The constants of the energy controller for one desired apex height.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EnergyShaping {
-    /// Mass `m` [kg].
+    /// Mass `m` (kg).
     pub m: f64,
-    /// Equivalent gravity `g_e = g − F_min/m` [m/s²].
+    /// Equivalent gravity `g_e = g − F_min/m` (m/s²).
     pub g_e: f64,
-    /// Desired energy `E_d = m g_e h_d` [J].
+    /// Desired energy `E_d = m g_e h_d` (J).
     pub e_d: f64,
-    /// Lower thrust bound `F_min` [N].
+    /// Lower thrust bound `F_min` (N).
     pub f_min: f64,
-    /// Upper thrust bound `F_max` [N].
+    /// Upper thrust bound `F_max` (N).
     pub f_max: f64,
-    /// CLF convergence rate `γ` [1/s].
+    /// CLF convergence rate `γ` (1/s).
     pub gamma: f64,
     /// Smoothing weight `p` of the QP.
     pub p: f64,
@@ -37,15 +37,15 @@ pub struct EnergyShaping {
 /// The CLF equality `A_clf F_t = b_clf + δ` at one state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ClfConstraint {
-    /// `A_clf = 2 η g_η` [J·m/s].
+    /// `A_clf = 2 η g_η` (J·m/s).
     pub a: f64,
-    /// `b_clf = −γ η² − 2 η f_η` [J²/s].
+    /// `b_clf = −γ η² − 2 η f_η` (J²/s).
     pub b: f64,
 }
 
 impl EnergyShaping {
-    /// The vertical energy `E = ½ m zd² + m g_e z` [J] at world height `z`
-    /// [m] and vertical velocity `zd` [m/s].
+    /// The vertical energy `E = ½ m zd² + m g_e z` (J) at world height `z`
+    /// (m) and vertical velocity `zd` (m/s).
     #[inline]
     pub fn energy(&self, z: f64, zd: f64) -> f64 {
         self.m * (0.5 * zd * zd + self.g_e * z)
@@ -64,8 +64,8 @@ impl EnergyShaping {
         }
     }
 
-    /// The QP's thrust [N] at `(z, zd)` with leg cosine `cos_theta` and
-    /// reference thrust `f_ref` [N].
+    /// The QP's thrust (N) at `(z, zd)` with leg cosine `cos_theta` and
+    /// reference thrust `f_ref` (N).
     #[inline]
     pub fn thrust(&self, z: f64, zd: f64, cos_theta: f64, f_ref: f64) -> f64 {
         let c = self.constraint(z, zd, cos_theta);

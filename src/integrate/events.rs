@@ -31,7 +31,7 @@ pub struct EventSpec {
     pub direction: Direction,
     /// Whether the integration stops there.
     pub terminal: bool,
-    /// A bound `κ` on `|g''|` over the integration [guard units/s²], for
+    /// A bound `κ` on `|g''|` over the integration (guard units/s²), for
     /// guards that can dip through zero and back within one step. A guard
     /// lies above the chord between its step-end values less `κ h²/8`; when
     /// that bound leaves no room for a hidden crossing the step is checked at

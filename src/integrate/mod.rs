@@ -64,13 +64,13 @@ impl<const N: usize> Observer<N> for () {}
 /// Tolerances and limits of the integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Options {
-    /// Relative tolerance of the local error [-].
+    /// Relative tolerance of the local error (-).
     pub rtol: f64,
-    /// Absolute tolerance of the local error [state units].
+    /// Absolute tolerance of the local error (state units).
     pub atol: f64,
-    /// Smallest step before the integration is declared failed [s].
+    /// Smallest step before the integration is declared failed (s).
     pub h_min: f64,
-    /// Width of the bracket an event time is refined to [s].
+    /// Width of the bracket an event time is refined to (s).
     pub event_tol: f64,
     /// Sub-intervals per step on which guards are sampled (≥ 1).
     pub event_samples: usize,
@@ -103,13 +103,13 @@ impl Options {
 /// Where one call of [`Dopri5::solve`] must stop or step exactly.
 #[derive(Clone, Copy, Debug)]
 pub struct Span<'a> {
-    /// Integrate no further than this time [s].
+    /// Integrate no further than this time (s).
     pub t_end: f64,
     /// Times the integrator steps onto exactly (sorted; those outside
     /// `(t0, t_end)` are ignored) because the right-hand side is not smooth
     /// there. The slope is re-evaluated after each.
     pub breakpoints: &'a [f64],
-    /// Largest step allowed [s].
+    /// Largest step allowed (s).
     pub h_max: f64,
 }
 
@@ -127,7 +127,7 @@ pub enum Stop {
 pub struct Outcome<const N: usize> {
     /// Why it stopped.
     pub stop: Stop,
-    /// Time reached [s].
+    /// Time reached (s).
     pub t: f64,
     /// State at `t`.
     pub y: State<N>,
@@ -176,12 +176,12 @@ pub struct Dense<const N: usize> {
 }
 
 impl<const N: usize> Dense<N> {
-    /// Start of the step [s].
+    /// Start of the step (s).
     pub fn t0(&self) -> f64 {
         self.t0
     }
 
-    /// End of the step [s].
+    /// End of the step (s).
     pub fn t1(&self) -> f64 {
         self.t0 + self.h
     }
@@ -213,11 +213,11 @@ pub struct Step<'a, const N: usize> {
 }
 
 impl<const N: usize> Step<'_, N> {
-    /// Start of the step [s].
+    /// Start of the step (s).
     pub fn t0(&self) -> f64 {
         self.t0
     }
-    /// End of the step [s].
+    /// End of the step (s).
     pub fn t1(&self) -> f64 {
         self.t1
     }
