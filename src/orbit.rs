@@ -18,6 +18,12 @@
 //! there, or lands more than 1 cm off `h_d` (the map has spurious fixed
 //! points whose apex skims just above touchdown height), the solve is
 //! repeated by continuation in `v_d` out of the in-place orbit `u* = 0`.
+//!
+//! An orbit more than 1 cm off `h_d` is flagged: *spurious* when its apex
+//! skims less than 1 cm above the touchdown height after a given first
+//! guess, *unreachable* when it lies below `h_d` with the thrust at `F_max`,
+//! or collapses onto the touchdown height from the default guess and
+//! continuation alike.
 
 use crate::map::{Apex, MapError, PoincareMap, StepReport};
 use serde::Serialize;
@@ -123,12 +129,15 @@ pub enum NewtonStop {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum OrbitWarning {
-    /// The apex is below `h_d` by more than 1 cm with the thrust at `F_max`:
-    /// the thrust bounds cannot sustain the request.
+    /// The apex is below `h_d` by more than 1 cm, well clear of the
+    /// touchdown height with the thrust at `F_max`, or collapsed onto the
+    /// touchdown height although the default guess and continuation were
+    /// tried: the thrust bounds cannot sustain the request.
     Unreachable { height_error: f64 },
-    /// The apex misses `h_d` by more than 1 cm without the thrust
-    /// saturating: likely a spurious fixed point.
-    Spurious { height_error: f64 },
+    /// The apex misses `h_d` by more than 1 cm and skims less than 1 cm
+    /// above the touchdown height, or misses it without the thrust
+    /// saturating: a spurious fixed point of the map.
+    Spurious { height_error: f64, clearance: f64 },
     /// The leg compresses beyond the stroke limit.
     StrokeExceeded { max_compression: f64, s_max: f64 },
 }
@@ -138,14 +147,17 @@ impl core::fmt::Display for OrbitWarning {
         match *self {
             OrbitWarning::Unreachable { height_error } => write!(
                 f,
-                "apex {:.4} m below the requested height with the thrust at its maximum: \
-                 the thrust bounds cannot sustain this height",
+                "apex {:.4} m below the requested height: the thrust bounds cannot sustain \
+                 this height",
                 -height_error
             ),
-            OrbitWarning::Spurious { height_error } => write!(
+            OrbitWarning::Spurious {
+                height_error,
+                clearance,
+            } => write!(
                 f,
-                "apex {height_error:+.4} m off the requested height although the thrust is not \
-                 saturated: likely a spurious fixed point"
+                "apex {height_error:+.4} m off the requested height, {clearance:.4} m above the \
+                 touchdown height: a spurious fixed point of the map (try another first guess)"
             ),
             OrbitWarning::StrokeExceeded {
                 max_compression,
@@ -246,18 +258,31 @@ pub fn solve(
     };
     let first = newton(map, request, z0, u0, settings);
     let good = |o: &Orbit| o.converged && o.height_error.abs() <= HEIGHT_WARN;
-    if matches!(&first, Ok(o) if good(o)) || guess != Guess::NeutralPoint || request.v_d == 0.0 {
+    if matches!(&first, Ok(o) if good(o)) || guess != Guess::NeutralPoint {
         return first;
     }
     // Continuation in v_d out of the in-place orbit.
     let iterations_before = first.as_ref().map_or(0, |o| o.iterations);
-    match continuation(map, request, settings) {
-        Ok(mut o) if good(&o) || first.is_err() => {
+    let result = match (request.v_d != 0.0).then(|| continuation(map, request, settings)) {
+        Some(Ok(mut o)) if good(&o) || first.is_err() => {
             o.iterations += iterations_before;
             Ok(o)
         }
         _ => first,
-    }
+    };
+    // Neither the default guess nor continuation found an orbit near h_d:
+    // an iterate that collapsed onto the touchdown height says the thrust
+    // bounds cannot sustain the request, not that the guess was poor.
+    result.map(|mut o| {
+        for w in &mut o.warnings {
+            if let OrbitWarning::Spurious { height_error, .. } = *w {
+                if height_error < 0.0 {
+                    *w = OrbitWarning::Unreachable { height_error };
+                }
+            }
+        }
+        o
+    })
 }
 
 /// The neutral-point touchdown angle `asin(v T_s / (2 l0))` (rad), clamped
@@ -431,10 +456,17 @@ fn newton(
     let p = map.params();
     let mut warnings = Vec::new();
     if height_error.abs() > HEIGHT_WARN {
-        if height_error < 0.0 && step.peak_thrust >= p.f_max {
+        // The spurious fixed points skim just above the touchdown height;
+        // otherwise an apex below h_d with the thrust at F_max is what the
+        // bounds can sustain.
+        let clearance = z - p.l0 * u.cos();
+        if clearance > HEIGHT_WARN && height_error < 0.0 && step.peak_thrust >= p.f_max {
             warnings.push(OrbitWarning::Unreachable { height_error });
         } else {
-            warnings.push(OrbitWarning::Spurious { height_error });
+            warnings.push(OrbitWarning::Spurious {
+                height_error,
+                clearance,
+            });
         }
     }
     if !step.stroke_ok {

@@ -37,5 +37,10 @@ fn map_steps_allocate_nothing() {
     }
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert!(z > 40.0);
-    assert_eq!(after - before, 0, "map steps allocated {} times", after - before);
+    assert_eq!(
+        after - before,
+        0,
+        "map steps allocated {} times",
+        after - before
+    );
 }

@@ -347,3 +347,27 @@ fn touchdown_on_a_swing_dip_is_found() {
         out.t
     );
 }
+
+/// From a poor first guess Newton lands on a spurious fixed point whose apex
+/// skims just above the touchdown height (MODEL.md §6); it is flagged, and
+/// the default first guess finds the real orbit.
+#[test]
+fn spurious_orbit_is_flagged() {
+    let mut map = PoincareMap::new(Params::pogox());
+    let request = OrbitRequest { h_d: 1.1, v_d: 0.5 };
+    let settings = SolverSettings::default();
+    let poor = orbit::solve(&mut map, request, Guess::At { z: 0.36, u: 0.05 }, &settings).unwrap();
+    assert!(poor.converged);
+    let clearance = poor.z_star - 0.35 * poor.u_star.cos();
+    assert!(clearance > 0.0 && clearance < 0.01, "{clearance}");
+    assert!(
+        matches!(
+            poor.warnings.first(),
+            Some(orbit::OrbitWarning::Spurious { .. })
+        ),
+        "{:?}",
+        poor.warnings
+    );
+    let good = orbit::solve(&mut map, request, Guess::NeutralPoint, &settings).unwrap();
+    assert!(good.warnings.is_empty() && good.height_error.abs() < 0.01);
+}
