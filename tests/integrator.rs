@@ -2,7 +2,8 @@
 //! ballistic flight, a guard that crosses zero twice inside one step).
 
 use slipsearch::integrate::{
-    Direction, Dopri5, EventSpec, Observer, Options, Span, State, Step, Stop, System, MAX_EVENTS,
+    Direction, Dopri5, EventSpec, IntegrateError, Observer, Options, Span, State, Step, Stop,
+    System, MAX_EVENTS,
 };
 use std::f64::consts::PI;
 
@@ -235,5 +236,34 @@ fn breakpoints_are_hit_exactly() {
             rec.steps.iter().any(|&(_, t1)| t1 == b),
             "breakpoint {b} not hit"
         );
+    }
+}
+
+/// `y' = y²`, `y(0) = 1` blows up at `t = 1`: the step size control must
+/// give up with a typed error near the singularity, not loop or panic.
+#[test]
+fn blow_up_is_a_typed_error() {
+    struct Riccati;
+    impl System<1> for Riccati {
+        fn rhs(&self, _t: f64, y: &State<1>, dy: &mut State<1>) {
+            dy[0] = y[0] * y[0];
+        }
+    }
+    let mut ig = Dopri5::new(Options::new(1e-10, 1e-12));
+    let err = ig
+        .solve(
+            &Riccati,
+            0.0,
+            State::<1>::new(1.0),
+            span(2.0, f64::INFINITY),
+            &mut (),
+        )
+        .unwrap_err();
+    match err {
+        IntegrateError::StepSizeTooSmall { t, h } => {
+            assert!((t - 1.0).abs() < 1e-6 && h < 1e-14, "t = {t}, h = {h}")
+        }
+        IntegrateError::NonFinite { t } => assert!((t - 1.0).abs() < 1e-6, "t = {t}"),
+        other => panic!("unexpected {other:?}"),
     }
 }
