@@ -1,18 +1,25 @@
 //! The integrator and the map allocate nothing: a counting global
-//! allocator watches one map evaluation after a warm-up.
+//! allocator watches map evaluations after a warm-up. It counts per thread,
+//! so the test harness's own threads do not interfere.
 
 use slipsearch::map::{Apex, PoincareMap};
 use slipsearch::params::Params;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -28,14 +35,18 @@ fn map_steps_allocate_nothing() {
     let mut map = PoincareMap::new(Params::pogox());
     let apex = Apex { z: 1.1, xd: 0.5 };
     map.step(apex, 0.036, 1.1).unwrap();
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     let mut z = 0.0;
     for i in 0..20 {
         let u = 0.03 + 0.001 * i as f64;
         z += map.step(apex, u, 1.1).unwrap().z_next;
         z += map.next_apex(apex, u, 1.1).unwrap().z_next;
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = allocations();
+    // The counter sees this thread's allocations.
+    let v: Vec<u8> = Vec::with_capacity(16);
+    assert_eq!(allocations(), after + 1);
+    drop(v);
     assert!(z > 40.0);
     assert_eq!(
         after - before,
