@@ -41,9 +41,12 @@ pub enum MapError {
     /// The touchdown command puts the foot at or beyond horizontal.
     #[error("touchdown angle {u:?} rad is not within (−π/2, π/2)")]
     AngleOutOfRange { u: f64 },
-    /// The apex is at or below the touchdown height: the leg would start in
-    /// the ground.
-    #[error("apex height {z:?} m is at or below the touchdown height l0 cos u = {z_td:?} m")]
+    /// The apex is at or below the touchdown height: the foot would start in
+    /// the ground (at the apex angle or the touchdown command, the higher).
+    #[error(
+        "apex height {z:?} m is at or below the touchdown height {z_td:?} m (l0 cos θ at the apex \
+         or at touchdown): the foot would start in the ground"
+    )]
     ApexBelowTouchdown { z: f64, z_td: f64 },
     /// The mass itself reached the ground.
     #[error("the mass reached the ground in {phase} at t = {t:?} s")]
@@ -232,7 +235,10 @@ impl PoincareMap {
         }
         let p = self.params;
         let z_g = 0.0;
-        let z_td = z_g + p.l0 * u.cos();
+        // The foot must clear the ground at the apex (leg at θn, or at u when
+        // held) and at the touchdown command.
+        let leg = LegSwing::descent(&p, apex.z, 0.0, u, z_g);
+        let z_td = z_g + p.l0 * u.cos().max(leg.angle(0.0).cos());
         if apex.z <= z_td {
             return Err(MapError::ApexBelowTouchdown { z: apex.z, z_td });
         }
@@ -241,7 +247,6 @@ impl PoincareMap {
         y[ix::XD] = apex.xd;
 
         // Descent.
-        let leg = LegSwing::descent(&p, apex.z, 0.0, u, z_g);
         let descent = Flight::new(&p, Phase::Descent, leg, h_d, z_g);
         let mut peaks = Peaks {
             sys: &descent,

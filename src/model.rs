@@ -214,8 +214,10 @@ pub struct Flight {
     /// θ̇max = |Δθ| B'max / T,   θ̈max = |Δθ| B''max / T²
     /// ```
     ///
-    /// so that steps where it could cross unseen are sampled inside.
+    /// so that steps where it could cross unseen are searched inside.
     events: [EventSpec; 1],
+    /// The bound once the leg holds its angle: `g + F_max/m` (m/s²).
+    held_curvature: f64,
 }
 
 /// The guard of ascent: apex, `zd` falling.
@@ -232,19 +234,19 @@ impl Flight {
     /// A flight phase of the model with `params` towards the desired apex
     /// height `h_d` (m).
     pub fn new(params: &Params, phase: Phase, leg: LegSwing, h_d: f64, z_g: f64) -> Flight {
+        // |zdd| ≤ g + F_max/m in flight; the swing adds l0 (θ̇² + |θ̈|).
+        let held = params.g + params.f_max / params.m;
+        let (rate, accel) = leg.rate_bounds();
+        let swinging = held + params.l0 * (rate * rate + accel);
         let events = match phase {
             Phase::Ascent => ASCENT_EVENTS,
-            _ => {
-                let (rate, accel) = leg.rate_bounds();
-                let curvature =
-                    params.g + params.f_max / params.m + params.l0 * (rate * rate + accel);
-                [EventSpec::terminal(Direction::Falling).sampled(curvature)]
-            }
+            _ => [EventSpec::terminal(Direction::Falling).sampled(swinging)],
         };
         Flight {
             phase,
             leg,
             events,
+            held_curvature: held,
             energy: energy_shaping(params, h_d),
             inv_m: 1.0 / params.m,
             g: params.g,
@@ -309,6 +311,13 @@ impl<const M: usize> System<M> for Flight {
 
     fn events(&self) -> &[EventSpec] {
         &self.events
+    }
+
+    fn curvature(&self, index: usize, ta: f64, _tb: f64) -> f64 {
+        match self.leg.end() {
+            Some(end) if ta >= end => self.held_curvature,
+            _ => self.events[index].curvature,
+        }
     }
 
     #[inline]

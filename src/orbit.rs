@@ -31,6 +31,10 @@ use serde::Serialize;
 /// Residual max-norm at which Newton stops (MODEL.md §6).
 pub const RESIDUAL_TOL: f64 = 1e-9;
 
+/// A Newton Jacobian whose determinant is below this fraction of the
+/// product of its row sums is singular at the finite differences' noise.
+const SINGULAR: f64 = 1e-6;
+
 /// An orbit whose apex misses `h_d` by more than this is flagged (m).
 pub const HEIGHT_WARN: f64 = 0.01;
 
@@ -178,9 +182,9 @@ pub enum OrbitError {
     InvalidRequest { what: &'static str },
     /// The conservative SLIP has dependent orbit equations.
     #[error(
-        "the model is conservative (d = 0, f_min = f_max = 0): energy is conserved, so the two \
-         orbit equations are dependent and the Jacobian is singular; use `slipsearch map` for the \
-         canonical SLIP"
+        "the model is conservative (d = 0 and a constant thrust f_min = f_max that is zero or \
+         along a held leg): energy is conserved, so the two orbit equations are dependent and the \
+         Jacobian is singular; use `slipsearch map` for the canonical SLIP"
     )]
     Conservative,
     /// The map fails at the first guess and at every continuation start.
@@ -191,6 +195,9 @@ pub enum OrbitError {
         #[source]
         source: MapError,
     },
+    /// Continuation towards the request stopped at an intermediate velocity.
+    #[error("continuation from the in-place orbit did not converge at v = {v:?} m/s")]
+    ContinuationStopped { v: f64 },
     /// The Newton Jacobian is singular.
     #[error("the orbit Jacobian is singular at z = {z:?} m, u = {u:?} rad (det = {det:e})")]
     Singular { z: f64, u: f64, det: f64 },
@@ -263,12 +270,25 @@ pub fn solve(
     }
     // Continuation in v_d out of the in-place orbit.
     let iterations_before = first.as_ref().map_or(0, |o| o.iterations);
-    let result = match (request.v_d != 0.0).then(|| continuation(map, request, settings)) {
-        Some(Ok(mut o)) if good(&o) || first.is_err() => {
-            o.iterations += iterations_before;
-            Ok(o)
+    let cont = if request.v_d != 0.0 {
+        continuation(map, request, settings)
+    } else {
+        Err(OrbitError::ContinuationStopped { v: 0.0 })
+    };
+    // The better of the two: a good orbit, else a converged one, else the
+    // first attempt.
+    let result = match (first, cont) {
+        (first, Ok(mut c))
+            if good(&c) || !matches!(&first, Ok(f) if f.converged) && c.converged =>
+        {
+            c.iterations += iterations_before;
+            Ok(c)
         }
-        _ => first,
+        (Err(_), Ok(mut c)) => {
+            c.iterations += iterations_before;
+            Ok(c)
+        }
+        (first, _) => first,
     };
     // Neither the default guess nor continuation found an orbit near h_d:
     // an iterate that collapsed onto the touchdown height says the thrust
@@ -292,7 +312,9 @@ pub fn neutral_angle(p: &crate::params::Params, v: f64) -> f64 {
 }
 
 /// Continuation from `v = 0` to `request.v_d` in steps of at most 0.1 m/s,
-/// each solve starting from the previous solution.
+/// each solve starting from the previous solution. An intermediate solve
+/// that does not converge ends it with an error naming the velocity
+/// reached, never with an orbit for another velocity.
 fn continuation(
     map: &mut PoincareMap,
     request: OrbitRequest,
@@ -307,12 +329,12 @@ fn continuation(
     let mut orbit = newton(map, at, request.h_d, 0.0, settings)?;
     let mut iterations = orbit.iterations;
     for i in 1..=n {
+        if !orbit.converged {
+            return Err(OrbitError::ContinuationStopped { v: at.v_d });
+        }
         at.v_d = request.v_d * i as f64 / n as f64;
         orbit = newton(map, at, orbit.z_star, orbit.u_star, settings)?;
         iterations += orbit.iterations;
-        if !orbit.converged {
-            break;
-        }
     }
     orbit.iterations = iterations;
     Ok(orbit)
@@ -399,7 +421,9 @@ fn newton(
         };
         let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
         let scale = (j[0][0].abs() + j[0][1].abs()) * (j[1][0].abs() + j[1][1].abs());
-        if !det.is_finite() || det.abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE) {
+        // Finite differences carry noise of about ε_f/h ≈ 1e-7 relative, so
+        // a determinant below 1e-6 of its scale is singular to them.
+        if !det.is_finite() || det.abs() <= SINGULAR * scale.max(f64::MIN_POSITIVE) {
             if fresh {
                 return Err(OrbitError::Singular { z, u, det });
             }

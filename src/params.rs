@@ -55,7 +55,8 @@ pub struct Params {
     pub bezier: Bezier,
     /// Swing mode.
     pub swing: Swing,
-    /// Relative integration tolerance (-). Must be in (0, 1).
+    /// Relative integration tolerance (-). Must be in `[1e-14, 1)`: below
+    /// about 100 ulp no step can meet it.
     pub rtol: f64,
     /// Absolute integration tolerance (state units). Must be > 0.
     pub atol: f64,
@@ -100,12 +101,19 @@ impl Params {
         core::f64::consts::PI * (self.m / self.k).sqrt()
     }
 
-    /// True for the conservative canonical SLIP (`d = 0`, `F_min = F_max = 0`),
-    /// whose orbit equations are dependent (energy is conserved).
+    /// True when the model conserves energy, so that its orbit equations are
+    /// dependent: no damping and a constant thrust (`F_min = F_max`) that is
+    /// zero or keeps a fixed direction in flight (a held leg); in stance the
+    /// thrust acts along the leg, a central force.
     pub fn is_conservative(&self) -> bool {
-        self.d == 0.0 && self.f_min == 0.0 && self.f_max == 0.0
+        self.d == 0.0
+            && self.f_min == self.f_max
+            && (self.f_max == 0.0 || self.swing == Swing::Hold)
     }
 }
+
+/// The tightest relative tolerance accepted (about 100 ulp of 1).
+pub const RTOL_MIN: f64 = 1e-14;
 
 impl Default for Params {
     fn default() -> Self {
@@ -450,9 +458,16 @@ impl Params {
                 }
             }
             Field::Swing => Ok(()),
-            Field::Rtol => rule(key, self.rtol, self.rtol > 0.0 && self.rtol < 1.0, || {
-                "must be in (0, 1)".to_owned()
-            }),
+            Field::Rtol => {
+                rule(
+                    key,
+                    self.rtol,
+                    self.rtol >= RTOL_MIN && self.rtol < 1.0,
+                    || {
+                        format!("must be in [{RTOL_MIN:e}, 1): tighter than that is below double precision")
+                    },
+                )
+            }
             Field::Atol => positive(self.atol),
         }
     }

@@ -227,9 +227,9 @@ fn every_parameter_rule_is_refused_with_the_key_named() {
             "first coefficient must be 0",
         ),
         ("bezier=[0,0,1,0.9]", "bezier", "last coefficient must be 1"),
-        ("rtol=0", "rtol", "(0, 1)"),
+        ("rtol=0", "rtol", "[1e-14, 1)"),
         ("atol=0", "atol", "must be > 0"),
-        ("rtol=1", "rtol", "(0, 1)"),
+        ("rtol=1", "rtol", "[1e-14, 1)"),
     ];
     for &(set, key, rule) in cases {
         let quoted = format!("`{key}`");
@@ -306,14 +306,16 @@ fn orbit_apex_below_touchdown_height_is_refused() {
 fn map_apex_below_touchdown_height_is_refused() {
     let stderr = bad_input(
         &["map", "--z", "0.3", "--vel", "0.5", "--u", "0.03"],
-        &["touchdown height", "l0 cos u"],
+        &["touchdown height", "foot would start in the ground"],
     );
-    // The touchdown height it states is l0 cos u = 0.35 cos 0.03.
+    // The touchdown height it states is l0 cos u = 0.35 cos 0.03 (the leg
+    // is vertical at the apex, so the touchdown command is the binding one).
     let z_td = 0.35 * 0.03f64.cos();
     let stated: f64 = stderr
-        .rsplit("= ")
-        .next()
-        .and_then(|t| t.trim().trim_end_matches('m').trim().parse().ok())
+        .split("touchdown height ")
+        .nth(1)
+        .and_then(|t| t.split(" m").next())
+        .and_then(|t| t.trim().parse().ok())
         .unwrap_or_else(|| panic!("no touchdown height in {stderr}"));
     assert!(
         (stated - z_td).abs() < 1e-12,

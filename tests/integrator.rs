@@ -130,15 +130,16 @@ fn ballistic_touchdown_exact() {
     }
 }
 
-/// A guard that dips below zero for 20 ms, inside one 50 ms step (longer
-/// than the 12.5 ms between guard samples) of a
+/// A guard that dips below zero for 20 ms, inside one 50 ms step of a
 /// system the step control would otherwise cross in one huge step.
 struct Dip;
 
 const DIP_EVENTS: [EventSpec; 2] = [
-    EventSpec::terminal(Direction::Falling).sampled(f64::INFINITY),
-    EventSpec::recorded(Direction::Either).sampled(f64::INFINITY),
+    EventSpec::terminal(Direction::Falling).sampled(DIP_CURVATURE),
+    EventSpec::recorded(Direction::Either).sampled(DIP_CURVATURE),
 ];
+/// `|g''|` of `(t − a)(t − b)`.
+const DIP_CURVATURE: f64 = 2.0;
 const DIP_DOWN: f64 = 0.475;
 const DIP_UP: f64 = 0.495;
 
@@ -265,5 +266,42 @@ fn blow_up_is_a_typed_error() {
         }
         IntegrateError::NonFinite { t } => assert!((t - 1.0).abs() < 1e-6, "t = {t}"),
         other => panic!("unexpected {other:?}"),
+    }
+}
+
+/// A dip of 4.7 ms and 5.5 µm depth inside one 20 ms step: found by the
+/// curvature-bound bisection wherever it falls in the step.
+#[test]
+fn short_shallow_dip_is_found() {
+    struct Short {
+        down: f64,
+    }
+    const WIDTH: f64 = 4.7e-3;
+    const EVENTS: [EventSpec; 1] = [EventSpec::terminal(Direction::Falling).sampled(2.0)];
+    impl System<1> for Short {
+        fn rhs(&self, _t: f64, _y: &State<1>, dy: &mut State<1>) {
+            dy[0] = 1.0;
+        }
+        fn events(&self) -> &[EventSpec] {
+            &EVENTS
+        }
+        fn guards(&self, t: f64, _y: &State<1>, g: &mut [f64; MAX_EVENTS]) {
+            g[0] = (t - self.down) * (t - self.down - WIDTH);
+        }
+    }
+    for i in 0..50 {
+        let down = 0.4 + 0.0013 * i as f64;
+        let mut ig = Dopri5::new(Options::new(1e-10, 1e-12));
+        let out = ig
+            .solve(
+                &Short { down },
+                0.0,
+                State::<1>::new(0.0),
+                span(1.0, 0.02),
+                &mut (),
+            )
+            .unwrap();
+        assert_eq!(out.stop, Stop::Event(0), "dip at {down} missed");
+        assert!((out.t - down).abs() <= 1e-12, "{} vs {down}", out.t);
     }
 }

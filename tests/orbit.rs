@@ -335,9 +335,9 @@ fn touchdown_on_a_swing_dip_is_found() {
     let out = ig.solve(&flight, 0.0, y0, span, &mut ()).unwrap();
     assert_eq!(out.stop, Stop::Event(0));
     assert!((out.t - t_td).abs() < 1e-6, "{} vs {t_td}", out.t);
-    // Without interior sampling the step would pass over the dip.
+    // Without the search for hidden crossings the step passes over the dip.
     let mut blind = Options::new(p.rtol, p.atol);
-    blind.event_samples = 1;
+    blind.hidden_crossings = false;
     let out = Dopri5::new(blind)
         .solve(&flight, 0.0, y0, span, &mut ())
         .unwrap();
@@ -370,4 +370,125 @@ fn spurious_orbit_is_flagged() {
     );
     let good = orbit::solve(&mut map, request, Guess::NeutralPoint, &settings).unwrap();
     assert!(good.warnings.is_empty() && good.height_error.abs() < 0.01);
+}
+
+/// A glancing touchdown: with no thrust the descent is ballistic, so the
+/// touchdown guard has a closed form; the foot enters the ground 46 µm deep
+/// for 1.9 ms as the swinging leg passes the vertical. The map must take
+/// that first contact as the touchdown (found by a 1 µs scan of the closed
+/// form, refined by bisection).
+#[test]
+fn glancing_touchdown_matches_closed_form() {
+    use slipsearch::model::LegSwing;
+    let mut p = Params::pogox();
+    p.theta_n = 0.3;
+    p.f_min = 0.0;
+    p.f_max = 0.0;
+    let (z0, u) = (0.35326, -0.3);
+    let leg = LegSwing::descent(&p, z0, 0.0, u, 0.0);
+    let guard = |t: f64| z0 - 0.5 * p.g * t * t - p.l0 * leg.angle(t).cos();
+    let (mut a, mut t) = (0.0, 0.0);
+    while guard(t) > 0.0 {
+        a = t;
+        t += 1e-6;
+    }
+    let mut b = t;
+    for _ in 0..60 {
+        let m = 0.5 * (a + b);
+        if guard(m) > 0.0 {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    let r = PoincareMap::new(p)
+        .step(Apex { z: z0, xd: -0.5 }, u, z0)
+        .map(|r| r.t_descent)
+        .or_else(|e| match e {
+            // Whatever follows the glancing contact, the descent ended there.
+            MapError::NoAscent { .. } | MapError::MassHitGround { .. } => Ok(f64::NAN),
+            e => Err(e),
+        })
+        .unwrap();
+    assert!(b < 0.03 && leg.angle(b).abs() < 0.1, "reference {b}");
+    assert!((r - b).abs() < 1e-9, "map {r} vs closed form {b}");
+}
+
+/// Swing fractions near zero are valid parameters: the breakpoint then
+/// falls closer than the smallest step and counts as reached, and the map
+/// tends continuously to the instantaneous swing.
+#[test]
+fn tiny_swing_fractions() {
+    let apex = Apex { z: 1.1, xd: 0.5 };
+    let next = |key: &str, c: f64| {
+        let mut p = Params::pogox();
+        match key {
+            "c_up" => p.c_up = c,
+            _ => p.c_down = c,
+        }
+        PoincareMap::new(p).step(apex, 0.03, 1.1).unwrap()
+    };
+    for key in ["c_up", "c_down"] {
+        let (a, b) = (next(key, 1e-16), next(key, 1e-7));
+        assert!(
+            (a.v_next - b.v_next).abs() < 1e-6,
+            "{key}: {} vs {}",
+            a.v_next,
+            b.v_next
+        );
+        assert!((a.z_next - b.z_next).abs() < 1e-6, "{key}");
+    }
+}
+
+/// A held leg with a constant thrust and no damping is conservative too:
+/// refused, not iterated on a singular Jacobian.
+#[test]
+fn conservative_with_constant_thrust_is_detected() {
+    let mut p = Params::pogox();
+    p.swing = slipsearch::swing::Swing::Hold;
+    p.d = 0.0;
+    p.f_min = 5.0;
+    p.f_max = 5.0;
+    let e = orbit::solve(
+        &mut PoincareMap::new(p),
+        OrbitRequest { h_d: 1.1, v_d: 0.5 },
+        Guess::NeutralPoint,
+        &SolverSettings::default(),
+    )
+    .unwrap_err();
+    assert_eq!(e, OrbitError::Conservative);
+}
+
+/// Whatever continuation meets on the way, the orbit returned is for the
+/// velocity requested (or an error), never for an intermediate one.
+#[test]
+fn continuation_never_answers_another_velocity() {
+    let mut p = Params::pogox();
+    p.k = 2000.0;
+    let request = OrbitRequest { h_d: 0.7, v_d: 6.0 };
+    match orbit::solve(
+        &mut PoincareMap::new(p),
+        request,
+        Guess::NeutralPoint,
+        &SolverSettings::default(),
+    ) {
+        Ok(o) => assert_eq!(o.request, request),
+        Err(e) => assert!(matches!(
+            e,
+            OrbitError::Map { .. } | OrbitError::ContinuationStopped { .. }
+        )),
+    }
+}
+
+/// The foot must clear the ground at the apex as well: with the leg at
+/// θn = 0 an apex below l0 is refused even when l0 cos u lies below it.
+#[test]
+fn foot_in_the_ground_at_apex_is_refused() {
+    let e = PoincareMap::new(Params::pogox())
+        .step(Apex { z: 0.345, xd: 1.0 }, 0.3, 1.1)
+        .unwrap_err();
+    assert!(
+        matches!(e, MapError::ApexBelowTouchdown { z_td, .. } if z_td == 0.35),
+        "{e:?}"
+    );
 }

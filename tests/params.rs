@@ -198,6 +198,7 @@ fn every_rule_refuses_its_bad_values() {
         ("bezier=[nan, 1]", "bezier"),
         ("rtol=0", "rtol"),
         ("rtol=1", "rtol"),
+        ("rtol=1e-300", "rtol"),
         ("rtol=-1e-10", "rtol"),
         ("rtol=nan", "rtol"),
         ("atol=0", "atol"),

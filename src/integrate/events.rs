@@ -31,13 +31,11 @@ pub struct EventSpec {
     pub direction: Direction,
     /// Whether the integration stops there.
     pub terminal: bool,
-    /// A bound `κ` on `|g''|` over the integration (guard units/s²), for
-    /// guards that can dip through zero and back within one step. A guard
-    /// lies above the chord between its step-end values less `κ h²/8`; when
-    /// that bound leaves no room for a hidden crossing the step is checked at
-    /// its ends only, otherwise every guard is sampled at
-    /// [`Options::event_samples`](super::Options::event_samples) points.
-    /// `0` means "check at step ends only", `f64::INFINITY` "always sample".
+    /// A finite bound `κ` on `|g''|` over the integration (guard units/s²),
+    /// for guards that can dip through zero and back within one step. A
+    /// guard lies above the chord between two samples `w` apart less
+    /// `κ w²/8`; while that leaves room for a hidden crossing the step is
+    /// bisected. `0` means "check at step ends only".
     pub curvature: f64,
 }
 
@@ -66,14 +64,15 @@ impl EventSpec {
         EventSpec { curvature, ..self }
     }
 
-    /// Whether a crossing in this direction could hide inside a step of
-    /// length `h` whose ends have guard values `a` and `b`.
+    /// Whether a crossing in this direction could hide inside an interval
+    /// of length `h` whose ends have guard values `a` and `b`, for a guard
+    /// with `|g''| ≤ curvature` there.
     #[inline]
-    pub(crate) fn may_hide(&self, a: f64, b: f64, h: f64) -> bool {
-        if self.curvature <= 0.0 {
+    pub(crate) fn may_hide(&self, curvature: f64, a: f64, b: f64, h: f64) -> bool {
+        if curvature <= 0.0 {
             return false;
         }
-        let sag = self.curvature * h * h / 8.0;
+        let sag = curvature * h * h / 8.0;
         let falling = a > 0.0 && b > 0.0 && a.min(b) <= sag;
         let rising = a < 0.0 && b < 0.0 && -a.max(b) <= sag;
         match self.direction {

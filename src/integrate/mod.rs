@@ -7,15 +7,15 @@
 //!
 //! * Adaptive steps with PI control (Hairer, Nørsett & Wanner, *Solving ODEs
 //!   I*, §II.4; Gustafsson 1991), FSAL, fourth-order dense output.
-//! * Events: each guard is sampled at `event_samples` evenly spaced points of
-//!   every accepted step on the dense output, so a guard that dips through
-//!   zero and back inside one step is still seen as long as the dip lasts
-//!   longer than `h / event_samples`; together with the step bound `h_max`
-//!   this sets the resolution. A sign change in the requested direction is
-//!   bracketed and refined with the Illinois method to a bracket no wider
-//!   than `event_tol` (1e-12 s by default); the reported event time is the
-//!   side of the bracket past the crossing, so the next phase starts with
-//!   its guard already crossed.
+//! * Events: guards are checked at the ends of every accepted step. A guard
+//!   that can dip through zero and back inside one step declares a bound `κ`
+//!   on `|g''|`; it then lies above the chord between two samples less
+//!   `κ w²/8`, and the step is bisected on the dense output until that bound
+//!   rules out a hidden crossing in every piece, or a sign change shows. A
+//!   sign change in the requested direction is bracketed and refined with
+//!   the Illinois method to a bracket no wider than `event_tol` (1e-12 s by
+//!   default); the reported event time is the side of the bracket past the
+//!   crossing, so the next phase starts with its guard already crossed.
 //! * The state is a fixed-size `SVector<f64, N>`: no heap allocation.
 
 mod control;
@@ -48,6 +48,14 @@ pub trait System<const N: usize> {
     /// an event fires where its guard crosses zero in the direction of its
     /// [`EventSpec`].
     fn guards(&self, _t: f64, _y: &State<N>, _g: &mut [f64; MAX_EVENTS]) {}
+
+    /// A bound on `|g''|` of guard `index` over `[ta, tb]`, for the search of
+    /// crossings hidden inside a step; by default the event's fixed
+    /// [`EventSpec::curvature`]. A system whose guard is curved only part of
+    /// the time (a swing that ends) can give a sharper bound.
+    fn curvature(&self, index: usize, _ta: f64, _tb: f64) -> f64 {
+        self.events()[index].curvature
+    }
 }
 
 /// Receives every accepted step and every non-terminal event.
@@ -72,8 +80,11 @@ pub struct Options {
     pub h_min: f64,
     /// Width of the bracket an event time is refined to (s).
     pub event_tol: f64,
-    /// Sub-intervals per step on which guards are sampled (≥ 1).
-    pub event_samples: usize,
+    /// Whether steps are bisected in search of crossings hidden between
+    /// samples, for guards with a curvature bound (see
+    /// [`EventSpec::curvature`]). On by default; off only to show what it
+    /// finds.
+    pub hidden_crossings: bool,
     /// Most accepted steps in one call of [`Dopri5::solve`].
     pub max_steps: usize,
     /// How many leading state components enter the error norm. Trailing
@@ -86,14 +97,14 @@ pub struct Options {
 
 impl Options {
     /// Defaults with the given tolerances: `h_min = 1e-14` s (MODEL.md §3),
-    /// `event_tol = 1e-12` s, 4 guard samples per step, 10⁶ steps.
+    /// `event_tol = 1e-12` s, hidden crossings searched, 10⁶ steps.
     pub fn new(rtol: f64, atol: f64) -> Options {
         Options {
             rtol,
             atol,
             h_min: 1e-14,
             event_tol: 1e-12,
-            event_samples: 4,
+            hidden_crossings: true,
             max_steps: 1_000_000,
             error_components: usize::MAX,
         }
@@ -327,6 +338,19 @@ impl Dopri5 {
                     break;
                 }
             }
+            // A target closer than the smallest step counts as reached.
+            if target - t <= opts.h_min {
+                if at_breakpoint {
+                    bp.next();
+                    self.eval(sys, t, &y, &mut f);
+                    continue;
+                }
+                return Ok(Outcome {
+                    stop: Stop::End,
+                    t,
+                    y,
+                });
+            }
             h = h.min(span.h_max);
             // Land exactly on the target; stretch slightly rather than leave
             // a sliver of a step behind.
@@ -523,9 +547,9 @@ impl Dopri5 {
         }
     }
 
-    /// Checks every guard over the accepted step (at `event_samples − 1`
-    /// interior points too when a guard's curvature bound leaves room for a
-    /// crossing hidden inside the step; all guards are evaluated together
+    /// Checks every guard over the accepted step, bisecting it on the dense
+    /// output as long as a guard's curvature bound leaves room for a crossing
+    /// hidden between two samples (all guards are evaluated together
     /// anyway), reports the
     /// non-terminal events to `observer` in time order and returns the first
     /// terminal event, if any, with its time and state. Updates `g_prev` to
@@ -550,32 +574,60 @@ impl Dopri5 {
         let mut g_end = [0.0; MAX_EVENTS];
         sys.guards(t1, step.y1, &mut g_end);
         self.stats.guard_evals += 1;
-        let hidden = (0..n_ev).any(|i| specs[i].may_hide(g_prev[i], g_end[i], t1 - t0));
-        let samples = if hidden {
-            self.opts.event_samples.max(1)
-        } else {
-            1
-        };
         let mut dense: Option<Dense<N>> = None;
-        let mut ta = t0;
-        for j in 1..=samples {
-            let last = j == samples;
-            let tb = if last {
-                t1
-            } else {
-                t0 + (t1 - t0) * (j as f64 / samples as f64)
-            };
-            let mut g_b = g_end;
-            if !last {
-                let yb = dense.get_or_insert_with(|| step.dense()).eval(tb);
-                sys.guards(tb, &yb, &mut g_b);
+        // Sub-intervals still to check, latest last so that the earliest is
+        // popped first: events come out in time order.
+        let mut stack = [Interval {
+            ta: t0,
+            tb: t1,
+            ga: *g_prev,
+            gb: g_end,
+            depth: 0,
+        }; MAX_DEPTH + 1];
+        let mut len = 1;
+        let mut splits = 0;
+        while len > 0 {
+            len -= 1;
+            let iv = stack[len];
+            let width = iv.tb - iv.ta;
+            let hidden = self.opts.hidden_crossings
+                && splits < MAX_SPLITS
+                && (0..n_ev).any(|i| {
+                    let kappa = sys.curvature(i, iv.ta, iv.tb);
+                    specs[i].may_hide(kappa, iv.ga[i], iv.gb[i], width)
+                });
+            if hidden && iv.depth < MAX_DEPTH && width > self.opts.event_tol {
+                splits += 1;
+                // Bisect: the sag bound shrinks as width², so this ends
+                // quickly unless a guard grazes zero.
+                let tm = iv.ta + 0.5 * width;
+                let ym = dense.get_or_insert_with(|| step.dense()).eval(tm);
+                let mut gm = [0.0; MAX_EVENTS];
+                sys.guards(tm, &ym, &mut gm);
                 self.stats.guard_evals += 1;
+                let depth = iv.depth + 1;
+                stack[len] = Interval {
+                    ta: tm,
+                    tb: iv.tb,
+                    ga: gm,
+                    gb: iv.gb,
+                    depth,
+                };
+                stack[len + 1] = Interval {
+                    ta: iv.ta,
+                    tb: tm,
+                    ga: iv.ga,
+                    gb: gm,
+                    depth,
+                };
+                len += 2;
+                continue;
             }
             // Crossings in this sub-interval, refined, in time order.
             let mut found: [(f64, usize); MAX_EVENTS] = [(f64::INFINITY, 0); MAX_EVENTS];
             let mut n_found = 0;
             for i in 0..n_ev {
-                if specs[i].direction.crosses(g_prev[i], g_b[i]) {
+                if specs[i].direction.crosses(iv.ga[i], iv.gb[i]) {
                     let d = *dense.get_or_insert_with(|| step.dense());
                     let mut g = [0.0; MAX_EVENTS];
                     let (root, evals) = events::illinois(
@@ -583,10 +635,10 @@ impl Dopri5 {
                             sys.guards(t, &d.eval(t), &mut g);
                             g[i]
                         },
-                        ta,
-                        tb,
-                        g_prev[i],
-                        g_b[i],
+                        iv.ta,
+                        iv.tb,
+                        iv.ga[i],
+                        iv.gb[i],
                         self.opts.event_tol,
                     );
                     self.stats.guard_evals += evals;
@@ -607,11 +659,28 @@ impl Dopri5 {
                 }
                 observer.event(i, te, &ye);
             }
-            g_prev[..n_ev].copy_from_slice(&g_b[..n_ev]);
-            ta = tb;
         }
+        g_prev[..n_ev].copy_from_slice(&g_end[..n_ev]);
         None
     }
+}
+
+/// Deepest bisection of a step in the search for hidden crossings
+/// (2⁻⁴⁰ of the step: far below any event tolerance).
+const MAX_DEPTH: usize = 40;
+
+/// Most bisections of one step (a bound on the work whatever the guard's
+/// curvature bound; with a valid bound a step needs a handful).
+const MAX_SPLITS: usize = 256;
+
+/// A piece of an accepted step with the guard values at its ends.
+#[derive(Clone, Copy, Debug)]
+struct Interval {
+    ta: f64,
+    tb: f64,
+    ga: [f64; MAX_EVENTS],
+    gb: [f64; MAX_EVENTS],
+    depth: usize,
 }
 
 /// The dense-output polynomial of an accepted step (Hairer's `CONTD5`).
