@@ -314,9 +314,12 @@ impl<const M: usize> System<M> for Flight {
     }
 
     fn curvature(&self, index: usize, ta: f64, _tb: f64) -> f64 {
+        let swinging = self.events[index].curvature;
         match self.leg.end() {
-            Some(end) if ta >= end => self.held_curvature,
-            _ => self.events[index].curvature,
+            // Once the leg holds, only the body's own acceleration bends the
+            // touchdown guard (the apex guard has no bound: it is monotone).
+            Some(end) if ta >= end && swinging > 0.0 => self.held_curvature,
+            _ => swinging,
         }
     }
 

@@ -574,6 +574,18 @@ impl Dopri5 {
         let mut g_end = [0.0; MAX_EVENTS];
         sys.guards(t1, step.y1, &mut g_end);
         self.stats.guard_evals += 1;
+        let may_hide = |i: usize, ta: f64, tb: f64, ga: f64, gb: f64| {
+            self.opts.hidden_crossings
+                && specs[i].may_hide(sys.curvature(i, ta, tb), ga, gb, tb - ta)
+        };
+        // The common case: no sign change and no room for a hidden one.
+        if (0..n_ev).all(|i| {
+            !specs[i].direction.crosses(g_prev[i], g_end[i])
+                && !may_hide(i, t0, t1, g_prev[i], g_end[i])
+        }) {
+            g_prev[..n_ev].copy_from_slice(&g_end[..n_ev]);
+            return None;
+        }
         let mut dense: Option<Dense<N>> = None;
         // Sub-intervals still to check, latest last so that the earliest is
         // popped first: events come out in time order.
@@ -590,12 +602,8 @@ impl Dopri5 {
             len -= 1;
             let iv = stack[len];
             let width = iv.tb - iv.ta;
-            let hidden = self.opts.hidden_crossings
-                && splits < MAX_SPLITS
-                && (0..n_ev).any(|i| {
-                    let kappa = sys.curvature(i, iv.ta, iv.tb);
-                    specs[i].may_hide(kappa, iv.ga[i], iv.gb[i], width)
-                });
+            let hidden = splits < MAX_SPLITS
+                && (0..n_ev).any(|i| may_hide(i, iv.ta, iv.tb, iv.ga[i], iv.gb[i]));
             if hidden && iv.depth < MAX_DEPTH && width > self.opts.event_tol {
                 splits += 1;
                 // Bisect: the sag bound shrinks as width², so this ends
