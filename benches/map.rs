@@ -4,10 +4,12 @@
 //! Run with `cargo bench --bench map`. Each figure is the median (with the
 //! 10th and 90th percentiles) of repeated timed batches after a warm-up.
 
+use slipsearch::grid::{Axis, Grid};
 use slipsearch::map::{Apex, PoincareMap};
 use slipsearch::orbit::{self, Guess, OrbitRequest, SolverSettings};
 use slipsearch::params::Params;
 use slipsearch::s2s;
+use slipsearch::table::{self, AtomicFile};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -67,5 +69,27 @@ fn main() {
                 orbit::solve(&mut map, black_box(request), Guess::NeutralPoint, &settings).unwrap();
             black_box(s2s::linearize(&mut map, &o, settings.fd).unwrap());
         });
+    }
+    if run("table") {
+        // The 21 × 31 grid of issue #3, written to a scratch file.
+        let grid = Grid::new(
+            Axis::parse("heights", "0.5:1.5:0.05").unwrap(),
+            Axis::parse("vels", "-1.5:1.5:0.1").unwrap(),
+            false,
+        )
+        .unwrap();
+        let out = std::env::temp_dir().join(format!("slipsearch-bench-{}.csv", std::process::id()));
+        for threads in [1, 2] {
+            let name = format!(
+                "table_651_cells ({threads} thread{})",
+                if threads > 1 { "s" } else { "" }
+            );
+            bench(&name, 1, Duration::from_secs(8), || {
+                let mut csv = AtomicFile::create(&out).unwrap();
+                black_box(table::run(&Params::pogox(), &grid, threads, &mut csv, |_| {}).unwrap());
+                csv.commit().unwrap();
+            });
+        }
+        let _ = std::fs::remove_file(&out);
     }
 }

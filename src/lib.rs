@@ -23,6 +23,10 @@
 //! * [`canonical`]: the conservative SLIP's apex-height return map, for the
 //!   validation against Seyfarth et al. (2003).
 //! * [`report`]: what the command line prints.
+//! * [`gaintable`]: the gain-table CSV, validated, and the allocation-free
+//!   bilinear look-up of `(u*, K, A, B)` the controller makes at each apex.
+//! * [`export`]: a loaded gain table as Rust, C or JSON source for the
+//!   embedded controller.
 //!
 //! ```
 //! use slipsearch::map::PoincareMap;
@@ -43,6 +47,9 @@
 //! ```
 
 pub mod canonical;
+pub mod export;
+pub mod gaintable;
+pub mod grid;
 pub mod integrate;
 pub mod map;
 pub mod model;
@@ -51,4 +58,5 @@ pub mod params;
 pub mod report;
 pub mod s2s;
 pub mod swing;
+pub mod table;
 pub mod thrust;

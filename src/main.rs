@@ -3,11 +3,15 @@
 //! model that failed, 2 bad input.
 
 use clap::{Args, Parser, Subcommand};
+use slipsearch::export;
+use slipsearch::gaintable::GainTable;
+use slipsearch::grid::{Axis, Grid};
 use slipsearch::map::{Apex, MapError, PoincareMap};
 use slipsearch::orbit::{self, Guess, OrbitError, OrbitRequest, SolverSettings};
 use slipsearch::params::{parse_angle, Params};
 use slipsearch::report::{MapSummary, OrbitSummary};
 use slipsearch::s2s;
+use slipsearch::table::{self, AtomicFile, Sidecar};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -53,6 +57,42 @@ enum Command {
         height: Option<f64>,
         #[command(flatten)]
         model: ModelArgs,
+    },
+    /// Solve a gain table: orbits and S2S gains over a grid of apex heights
+    /// and velocities, written as CSV with a JSON sidecar.
+    Table {
+        /// Apex heights h_d (m): START:STOP:STEP or a list a,b,c.
+        #[arg(long, allow_hyphen_values = true)]
+        heights: String,
+        /// Apex velocities v_d (m/s): START:STOP:STEP or a list a,b,c.
+        #[arg(long, allow_hyphen_values = true)]
+        vels: String,
+        /// Output CSV; the sidecar goes beside it with the extension .json.
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Allow a grid of more than a million cells.
+        #[arg(long)]
+        force: bool,
+        #[command(flatten)]
+        params: ParamArgs,
+    },
+    /// Write a gain table as firmware sources: Rust constants, a C header,
+    /// or JSON (any of them in one call).
+    Export {
+        /// The gain table (CSV from `slipsearch table`).
+        table: PathBuf,
+        /// Write Rust constant arrays here.
+        #[arg(long, value_name = "FILE")]
+        rust: Option<PathBuf>,
+        /// Write a C header here.
+        #[arg(long, value_name = "FILE")]
+        c: Option<PathBuf>,
+        /// Write JSON here.
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
     },
     /// Print the effective parameters as a TOML file that --params reads.
     Params {
@@ -155,6 +195,103 @@ fn print_json<T: serde::Serialize>(value: &T) -> Result<(), Failure> {
 
 fn run(command: Command) -> Result<ExitCode, Failure> {
     match command {
+        Command::Table {
+            heights,
+            vels,
+            out,
+            threads,
+            force,
+            params: param_args,
+        } => {
+            let p = params(&param_args)?;
+            let input = |e: slipsearch::grid::GridError| Failure::Input(e.to_string());
+            let grid = Grid::new(
+                Axis::parse("heights", &heights).map_err(input)?,
+                Axis::parse("vels", &vels).map_err(input)?,
+                force,
+            )
+            .map_err(input)?;
+            if let Some(h) = grid.heights.values.iter().find(|&&h| h <= p.l0) {
+                return Err(Failure::Input(format!(
+                    "--heights includes {h:?} m, not above the touchdown height l0 = {} m",
+                    p.l0
+                )));
+            }
+            let threads = match threads {
+                Some(0) => return Err(Failure::Input("--threads must be at least 1".into())),
+                Some(n) => n,
+                None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            };
+            let sidecar = table::sidecar_path(&out);
+            if sidecar == out {
+                return Err(Failure::Input(format!(
+                    "--out {} would be overwritten by its JSON sidecar: give the table a .csv name",
+                    out.display()
+                )));
+            }
+            // Both files are created before any work, so an unwritable place
+            // fails at once with nothing written.
+            let write_err = |e: table::TableWriteError| Failure::Input(e.to_string());
+            let mut csv = AtomicFile::create(&out).map_err(write_err)?;
+            let mut json = AtomicFile::create(&sidecar).map_err(write_err)?;
+            let started = std::time::Instant::now();
+            let summary = table::run(&p, &grid, threads, &mut csv, |_| {})
+                .map_err(|e| Failure::Solve(e.to_string()))?;
+            let text = serde_json::to_string_pretty(&Sidecar::new(&p, &grid, &summary))
+                .map_err(|e| Failure::Solve(format!("cannot write the sidecar: {e}")))?;
+            json.line(&text)
+                .map_err(|e| Failure::Solve(e.to_string()))?;
+            csv.commit().map_err(|e| Failure::Solve(e.to_string()))?;
+            json.commit().map_err(|e| Failure::Solve(e.to_string()))?;
+            eprintln!(
+                "{} cells in {:.2} s on {threads} threads: {} failed, {} flagged; wrote {} and {}",
+                summary.cells,
+                started.elapsed().as_secs_f64(),
+                summary.failed.len(),
+                summary.flagged.len(),
+                out.display(),
+                sidecar.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Export {
+            table,
+            rust,
+            c,
+            json,
+        } => {
+            let outputs: Vec<(PathBuf, fn(&GainTable) -> String)> = [
+                (rust, export::to_rust as fn(&GainTable) -> String),
+                (c, export::to_c),
+                (json, export::to_json),
+            ]
+            .into_iter()
+            .filter_map(|(path, f)| path.map(|p| (p, f)))
+            .collect();
+            if outputs.is_empty() {
+                return Err(Failure::Input(
+                    "nothing to export: give --rust FILE, --c FILE and/or --json FILE".into(),
+                ));
+            }
+            let gains =
+                GainTable::from_csv_path(&table).map_err(|e| Failure::Input(e.to_string()))?;
+            // Create every file before writing any, so an unwritable one
+            // leaves nothing behind.
+            let write_err = |e: table::TableWriteError| Failure::Input(e.to_string());
+            let mut files = Vec::new();
+            for (path, f) in &outputs {
+                files.push((AtomicFile::create(path).map_err(write_err)?, *f));
+            }
+            for (mut file, f) in files {
+                file.line(&f(&gains))
+                    .map_err(|e| Failure::Solve(e.to_string()))?;
+                file.commit().map_err(|e| Failure::Solve(e.to_string()))?;
+            }
+            for (path, _) in &outputs {
+                eprintln!("wrote {}", path.display());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Params { model } => {
             emit(&params(&model)?.to_toml())?;
             Ok(ExitCode::SUCCESS)

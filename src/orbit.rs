@@ -115,6 +115,20 @@ pub enum Guess {
     NeutralPoint,
     /// A given starting point (e.g. a neighbour's solution) (m), (rad).
     At { z: f64, u: f64 },
+    /// A neighbour's solution with the residual Jacobian `∂r/∂(z, u)` there
+    /// (see [`residual_jacobian`]), reused as Newton's first Jacobian and
+    /// recomputed if it stops serving.
+    Near {
+        z: f64,
+        u: f64,
+        jacobian: [[f64; 2]; 2],
+    },
+}
+
+/// The residual Jacobian `∂r/∂(z, u) = [[∂z'/∂z − 1, Bz], [∂xd'/∂z, B]]`
+/// from an orbit's S2S linearisation.
+pub fn residual_jacobian(s2s: &crate::s2s::S2s) -> [[f64; 2]; 2] {
+    [[s2s.j[0][0] - 1.0, s2s.bz], [s2s.j[1][0], s2s.b]]
 }
 
 /// Why Newton stopped.
@@ -259,11 +273,12 @@ pub fn solve(
     if p.is_conservative() {
         return Err(OrbitError::Conservative);
     }
-    let (z0, u0) = match guess {
-        Guess::At { z, u } => (z, u),
-        Guess::NeutralPoint => (request.h_d, neutral_angle(&p, request.v_d)),
+    let (z0, u0, jac0) = match guess {
+        Guess::At { z, u } => (z, u, None),
+        Guess::Near { z, u, jacobian } => (z, u, Some(jacobian)),
+        Guess::NeutralPoint => (request.h_d, neutral_angle(&p, request.v_d), None),
     };
-    let first = newton(map, request, z0, u0, settings);
+    let first = newton(map, request, z0, u0, jac0, settings);
     let good = |o: &Orbit| o.converged && o.height_error.abs() <= HEIGHT_WARN;
     if matches!(&first, Ok(o) if good(o)) || guess != Guess::NeutralPoint {
         return first;
@@ -326,14 +341,14 @@ fn continuation(
         h_d: request.h_d,
         v_d: 0.0,
     };
-    let mut orbit = newton(map, at, request.h_d, 0.0, settings)?;
+    let mut orbit = newton(map, at, request.h_d, 0.0, None, settings)?;
     let mut iterations = orbit.iterations;
     for i in 1..=n {
         if !orbit.converged {
             return Err(OrbitError::ContinuationStopped { v: at.v_d });
         }
         at.v_d = request.v_d * i as f64 / n as f64;
-        orbit = newton(map, at, orbit.z_star, orbit.u_star, settings)?;
+        orbit = newton(map, at, orbit.z_star, orbit.u_star, None, settings)?;
         iterations += orbit.iterations;
     }
     orbit.iterations = iterations;
@@ -385,6 +400,7 @@ fn newton(
     request: OrbitRequest,
     z0: f64,
     u0: f64,
+    jac0: Option<[[f64; 2]; 2]>,
     settings: &SolverSettings,
 ) -> Result<Orbit, OrbitError> {
     let (mut z, mut u) = (z0, u0);
@@ -397,7 +413,7 @@ fn newton(
     // one fails the line search; in between it is carried along with
     // Broyden's update (Kelley 1995, §5.4 and ch. 7).
     const CONTRACTION: f64 = 0.1;
-    let mut jac: Option<[[f64; 2]; 2]> = None;
+    let mut jac: Option<[[f64; 2]; 2]> = jac0;
     let mut fresh = false;
     let mut prev_norm = f64::INFINITY;
     let stop = loop {

@@ -1,0 +1,279 @@
+//! `slipsearch table` end to end: agreement with single orbits, mirror
+//! symmetry, thread-count independence, failed cells kept, bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn slipsearch(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_slipsearch"))
+        .args(args)
+        .output()
+        .expect("run slipsearch")
+}
+
+/// A fresh directory under the system temp dir.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("slipsearch-table-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Rows of a table as (header, rows of fields).
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+fn col(header: &[String], name: &str) -> usize {
+    header.iter().position(|h| h == name).unwrap()
+}
+
+fn table(dir: &Path, name: &str, args: &[&str]) -> PathBuf {
+    let out = dir.join(name);
+    let mut all = vec!["table", "--out", out.to_str().unwrap()];
+    all.extend_from_slice(args);
+    let o = slipsearch(&all);
+    assert!(
+        o.status.success(),
+        "{:?}: {}",
+        o.status,
+        String::from_utf8_lossy(&o.stderr)
+    );
+    out
+}
+
+fn json_field(json: &str, key: &str) -> f64 {
+    let v: serde_json::Value = serde_json::from_str(json).unwrap();
+    v[key].as_f64().unwrap()
+}
+
+#[test]
+fn columns_order_and_agreement_with_single_orbits() {
+    let dir = scratch("agree");
+    let out = table(
+        &dir,
+        "gains.csv",
+        &[
+            "--heights",
+            "0.8,1.1",
+            "--vels",
+            "-0.5:0.5:0.25",
+            "--threads",
+            "2",
+        ],
+    );
+    let (header, rows) = read_csv(&out);
+    let want =
+        "h_d,v_d,converged,z_star,u_star,A,B,K,Bz,height_error,residual,max_compression,stroke_ok";
+    assert_eq!(header[..13].join(","), want);
+    assert_eq!(rows.len(), 10);
+    // Ordered by height, then velocity.
+    let (h, v) = (col(&header, "h_d"), col(&header, "v_d"));
+    let keys: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| (r[h].parse().unwrap(), r[v].parse().unwrap()))
+        .collect();
+    let mut sorted = keys.clone();
+    sorted.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    assert_eq!(keys, sorted);
+    for r in &rows {
+        assert_eq!(r[col(&header, "converged")], "true");
+        let o = slipsearch(&["orbit", "--height", &r[h], "--vel", &r[v], "--json"]);
+        assert!(o.status.success());
+        let json = String::from_utf8(o.stdout).unwrap();
+        for (name, tol, relative) in [
+            ("z_star", 1e-8, false),
+            ("u_star", 1e-8, false),
+            ("A", 1e-5, true),
+            ("B", 1e-5, true),
+            ("K", 1e-5, true),
+        ] {
+            let t: f64 = r[col(&header, name)].parse().unwrap();
+            let s = json_field(&json, name);
+            let err = if relative {
+                (t - s).abs() / s.abs()
+            } else {
+                (t - s).abs()
+            };
+            assert!(err < tol, "{name} at ({}, {}): {t} vs {s}", r[h], r[v]);
+        }
+    }
+    // Nothing half-written is left behind.
+    assert!(!dir.join("gains.csv.partial").exists());
+    assert!(dir.join("gains.json").exists());
+}
+
+#[test]
+fn mirror_symmetry_across_zero() {
+    let dir = scratch("mirror");
+    let out = table(&dir, "m.csv", &["--heights", "1.1", "--vels", "-1:1:0.5"]);
+    let (header, rows) = read_csv(&out);
+    let get = |r: &Vec<String>, c: &str| -> f64 { r[col(&header, c)].parse().unwrap() };
+    let n = rows.len();
+    assert_eq!(n, 5);
+    assert_eq!(get(&rows[2], "u_star"), 0.0);
+    for i in 0..n / 2 {
+        let (a, b) = (&rows[i], &rows[n - 1 - i]);
+        assert_eq!(get(a, "v_d"), -get(b, "v_d"));
+        assert!((get(a, "u_star") + get(b, "u_star")).abs() < 1e-10);
+        assert!((get(a, "z_star") - get(b, "z_star")).abs() < 1e-10);
+        for c in ["A", "B", "K"] {
+            assert!(
+                (get(a, c) - get(b, c)).abs() < 1e-6 * get(a, c).abs(),
+                "{c}"
+            );
+        }
+    }
+}
+
+#[test]
+fn output_does_not_depend_on_the_thread_count() {
+    let dir = scratch("threads");
+    let args = ["--heights", "0.6:1.2:0.2", "--vels", "-0.6:0.6:0.3"];
+    let with = |t: &str, name: &str| {
+        let mut a = args.to_vec();
+        a.extend_from_slice(&["--threads", t]);
+        table(&dir, name, &a)
+    };
+    let one = with("1", "one.csv");
+    let two = with("2", "two.csv");
+    assert_eq!(std::fs::read(&one).unwrap(), std::fs::read(&two).unwrap());
+    assert_eq!(
+        std::fs::read(one.with_extension("json")).unwrap(),
+        std::fs::read(two.with_extension("json")).unwrap()
+    );
+}
+
+#[test]
+fn failed_cells_are_rows_and_the_batch_goes_on() {
+    let dir = scratch("failed");
+    // A soft leg cannot carry 6 m/s: the mass reaches the ground.
+    let out = table(
+        &dir,
+        "f.csv",
+        &["--heights", "0.7", "--vels", "0,1,6", "--set", "k=2000"],
+    );
+    let (header, rows) = read_csv(&out);
+    let conv = col(&header, "converged");
+    assert_eq!(rows[0][conv], "true");
+    assert_eq!(rows[1][conv], "true");
+    assert_eq!(rows[2][conv], "false");
+    // Empty numeric fields, same number of columns.
+    assert_eq!(rows[2].len(), header.len());
+    assert!(rows[2][conv + 1..].iter().all(|f| f.is_empty()));
+    let side: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap())
+            .unwrap();
+    let failed = side["summary"]["failed"].as_array().unwrap();
+    assert_eq!(failed.len(), 1);
+    assert_eq!(failed[0]["v_d"].as_f64(), Some(6.0));
+    assert!(!failed[0]["reason"].as_str().unwrap().is_empty());
+    // The sidecar records what is needed to reproduce the table.
+    assert_eq!(side["params"]["k"].as_f64(), Some(2000.0));
+    assert_eq!(side["version"].as_str(), Some(env!("CARGO_PKG_VERSION")));
+    assert_eq!(side["tolerances"]["rtol"].as_f64(), Some(1e-10));
+    assert_eq!(side["grid"]["vels"]["values"][2].as_f64(), Some(6.0));
+}
+
+#[test]
+fn bad_grids_and_paths_write_nothing() {
+    let dir = scratch("bad");
+    let out = dir.join("g.csv");
+    let o = out.to_str().unwrap().to_owned();
+    let cases: [(&[&str], &str); 8] = [
+        (&["--heights", "1.5:0.5:0.1", "--vels", "0"], "inverted"),
+        (&["--heights", "", "--vels", "0"], "empty"),
+        (
+            &["--heights", "0.5:1.5:0", "--vels", "0"],
+            "step must be > 0",
+        ),
+        (&["--heights", "nan:1.5:0.1", "--vels", "0"], "finite"),
+        (&["--heights", "1.1", "--vels", "0:1:inf"], "finite"),
+        (
+            &["--heights", "0.5:1.499:0.001", "--vels", "-1:1:0.001"],
+            "--force",
+        ),
+        (&["--heights", "0.3,1.1", "--vels", "0"], "touchdown height"),
+        (
+            &["--heights", "1.1", "--vels", "0", "--threads", "0"],
+            "--threads",
+        ),
+    ];
+    for (args, words) in cases {
+        let mut all = vec!["table", "--out", o.as_str()];
+        all.extend_from_slice(args);
+        let r = slipsearch(&all);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(words), "{args:?}: {err}");
+        assert!(!err.contains("panicked"));
+    }
+    // An unwritable place.
+    let r = slipsearch(&[
+        "table",
+        "--out",
+        "/nonexistent-dir/g.csv",
+        "--heights",
+        "1.1",
+        "--vels",
+        "0",
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("/nonexistent-dir/g.csv"));
+    // Nothing was written for any of them.
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+}
+
+/// What `table` writes, the robot's loader reads: the node values come back
+/// exactly, and `export` turns it into firmware sources.
+#[test]
+fn tables_load_and_export() {
+    use slipsearch::gaintable::GainTable;
+    let dir = scratch("load");
+    let out = table(
+        &dir,
+        "t.csv",
+        &["--heights", "0.9:1.1:0.1", "--vels", "-0.4:0.4:0.2"],
+    );
+    let (header, rows) = read_csv(&out);
+    let gains = GainTable::from_csv_path(&out).unwrap();
+    for r in &rows {
+        let get = |c: &str| -> f64 { r[col(&header, c)].parse().unwrap() };
+        let l = gains.lookup(get("h_d"), get("v_d")).unwrap();
+        assert!(!l.clamped);
+        assert_eq!(
+            (l.u_star, l.k, l.a, l.b),
+            (get("u_star"), get("K"), get("A"), get("B"))
+        );
+    }
+    let (rs, h, js) = (dir.join("g.rs"), dir.join("g.h"), dir.join("g.json"));
+    let o = slipsearch(&[
+        "export",
+        out.to_str().unwrap(),
+        "--rust",
+        rs.to_str().unwrap(),
+        "--c",
+        h.to_str().unwrap(),
+        "--json",
+        js.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let header_text = std::fs::read_to_string(&h).unwrap();
+    assert!(
+        header_text.contains("#define SLIPSEARCH_NH 3"),
+        "{header_text}"
+    );
+    assert!(std::fs::read_to_string(&rs)
+        .unwrap()
+        .contains("pub const NV: usize = 5;"));
+    assert!(js.exists());
+    // Nothing to export is bad input.
+    let o = slipsearch(&["export", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+}
