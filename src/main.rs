@@ -121,6 +121,9 @@ struct ModelArgs {
     json: bool,
 }
 
+/// A writer of one export format.
+type Exporter = fn(&GainTable) -> String;
+
 /// How a command ended.
 enum Failure {
     /// Bad input: exit code 2.
@@ -260,8 +263,8 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             c,
             json,
         } => {
-            let outputs: Vec<(PathBuf, fn(&GainTable) -> String)> = [
-                (rust, export::to_rust as fn(&GainTable) -> String),
+            let outputs: Vec<(PathBuf, Exporter)> = [
+                (rust, export::to_rust as Exporter),
                 (c, export::to_c),
                 (json, export::to_json),
             ]
