@@ -1,5 +1,6 @@
-//! Benchmarks of the core: one map evaluation and one orbit with its S2S
-//! Jacobians, at the default (`pogox`) parameters and tolerances.
+//! Benchmarks: one map evaluation, one orbit with its S2S Jacobians, and
+//! the 21 × 31 gain table, at the default (`pogox`) parameters and
+//! tolerances.
 //!
 //! Run with `cargo bench --bench map`. Each figure is the median (with the
 //! 10th and 90th percentiles) of repeated timed batches after a warm-up.
@@ -9,7 +10,7 @@ use slipsearch::map::{Apex, PoincareMap};
 use slipsearch::orbit::{self, Guess, OrbitRequest, SolverSettings};
 use slipsearch::params::Params;
 use slipsearch::s2s;
-use slipsearch::table::{self, AtomicFile};
+use slipsearch::table::{self, Job, Progress, Shard};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -85,11 +86,19 @@ fn main() {
                 if threads > 1 { "s" } else { "" }
             );
             bench(&name, 1, Duration::from_secs(8), || {
-                let mut csv = AtomicFile::create(&out).unwrap();
-                black_box(table::run(&Params::pogox(), &grid, threads, &mut csv, |_| {}).unwrap());
-                csv.commit().unwrap();
+                let params = Params::pogox();
+                let job = Job {
+                    params: &params,
+                    grid: &grid,
+                    shard: Shard::WHOLE,
+                    threads,
+                };
+                let mut progress = Progress::start(&job, &out).unwrap();
+                assert!(table::run(&job, &mut progress, None, |_| {}).unwrap());
+                black_box(progress.finish(&job, &out).unwrap());
             });
         }
         let _ = std::fs::remove_file(&out);
+        let _ = std::fs::remove_file(table::sidecar_path(&out));
     }
 }

@@ -42,7 +42,7 @@ pub enum GridError {
 }
 
 /// One axis of a grid.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct Axis {
     /// The text it was parsed from.
     pub spec: String,
@@ -167,7 +167,7 @@ fn round_to(v: f64, decimals: Option<u32>) -> f64 {
 }
 
 /// A grid of requests: every height with every velocity.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct Grid {
     /// Desired apex heights `h_d` (m).
     pub heights: Axis,

@@ -11,7 +11,7 @@ use slipsearch::orbit::{self, Guess, OrbitError, OrbitRequest, SolverSettings};
 use slipsearch::params::{parse_angle, Params};
 use slipsearch::report::{MapSummary, OrbitSummary};
 use slipsearch::s2s;
-use slipsearch::table::{self, AtomicFile, Sidecar};
+use slipsearch::table::{self, AtomicFile, Job, Progress, Shard};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -76,8 +76,28 @@ enum Command {
         /// Allow a grid of more than a million cells.
         #[arg(long)]
         force: bool,
+        /// Solve share I of N of the height rows (e.g. 3/8), for a cluster;
+        /// join the shares with `slipsearch merge`.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Continue an interrupted run of the same command (same --out)
+        /// without recomputing the rows it finished.
+        #[arg(long)]
+        resume: bool,
+        /// Testing: stop after this many height rows, as if interrupted.
+        #[arg(long, hide = true)]
+        interrupt_after: Option<usize>,
         #[command(flatten)]
         params: ParamArgs,
+    },
+    /// Join the shares of a table made with --shard I/N into one table.
+    Merge {
+        /// The shares' CSV files (their .json sidecars beside them).
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+        /// The joined table; its sidecar goes beside it.
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
     },
     /// Write a gain table as firmware sources: Rust constants, a C header,
     /// or JSON (any of them in one call).
@@ -204,6 +224,9 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             out,
             threads,
             force,
+            shard,
+            resume,
+            interrupt_after,
             params: param_args,
         } => {
             let p = params(&param_args)?;
@@ -225,27 +248,52 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 Some(n) => n,
                 None => std::thread::available_parallelism().map_or(1, |n| n.get()),
             };
-            let sidecar = table::sidecar_path(&out);
-            if sidecar == out {
+            let shard = match shard {
+                None => Shard::WHOLE,
+                Some(text) => Shard::parse(&text).ok_or_else(|| {
+                    Failure::Input(format!(
+                        "--shard `{text}` is not I/N with 1 ≤ I ≤ N, e.g. --shard 3/8"
+                    ))
+                })?,
+            };
+            if shard.count > grid.heights.len() {
+                return Err(Failure::Input(format!(
+                    "--shard {}/{}: the grid has only {} heights to share",
+                    shard.index,
+                    shard.count,
+                    grid.heights.len()
+                )));
+            }
+            if table::sidecar_path(&out) == out {
                 return Err(Failure::Input(format!(
                     "--out {} would be overwritten by its JSON sidecar: give the table a .csv name",
                     out.display()
                 )));
             }
-            // Both files are created before any work, so an unwritable place
-            // fails at once with nothing written.
+            let job = Job {
+                params: &p,
+                grid: &grid,
+                shard,
+                threads,
+            };
+            // The files are created (or reopened) before any work, so an
+            // unwritable place fails at once with nothing written.
             let write_err = |e: table::TableWriteError| Failure::Input(e.to_string());
-            let mut csv = AtomicFile::create(&out).map_err(write_err)?;
-            let mut json = AtomicFile::create(&sidecar).map_err(write_err)?;
+            let mut progress = if resume {
+                Progress::resume(&job, &out).map_err(write_err)?
+            } else {
+                Progress::start(&job, &out).map_err(write_err)?
+            };
             let started = std::time::Instant::now();
-            let summary = table::run(&p, &grid, threads, &mut csv, |_| {})
-                .map_err(|e| Failure::Solve(e.to_string()))?;
-            let text = serde_json::to_string_pretty(&Sidecar::new(&p, &grid, &summary))
-                .map_err(|e| Failure::Solve(format!("cannot write the sidecar: {e}")))?;
-            json.line(&text)
-                .map_err(|e| Failure::Solve(e.to_string()))?;
-            csv.commit().map_err(|e| Failure::Solve(e.to_string()))?;
-            json.commit().map_err(|e| Failure::Solve(e.to_string()))?;
+            let solve_err = |e: table::TableWriteError| Failure::Solve(e.to_string());
+            let complete =
+                table::run(&job, &mut progress, interrupt_after, |_| {}).map_err(solve_err)?;
+            if !complete {
+                progress.interrupt().map_err(solve_err)?;
+                eprintln!("stopped as asked; continue with --resume");
+                return Ok(ExitCode::from(1));
+            }
+            let summary = progress.finish(&job, &out).map_err(solve_err)?;
             eprintln!(
                 "{} cells in {:.2} s on {threads} threads: {} failed, {} flagged; wrote {} and {}",
                 summary.cells,
@@ -253,8 +301,16 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 summary.failed.len(),
                 summary.flagged.len(),
                 out.display(),
-                sidecar.display()
+                table::sidecar_path(&out).display()
             );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Merge { parts, out } => {
+            table::merge(&parts, &out).map_err(|e| match e {
+                table::TableWriteError::Merge { .. } => Failure::Input(e.to_string()),
+                _ => Failure::Solve(e.to_string()),
+            })?;
+            eprintln!("joined {} shares into {}", parts.len(), out.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Export {

@@ -144,7 +144,7 @@ pub enum NewtonStop {
 }
 
 /// Something about a converged orbit the user should know.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum OrbitWarning {
     /// The apex is below `h_d` by more than 1 cm, well clear of the

@@ -268,6 +268,12 @@ pub enum TableWriteError {
         #[source]
         source: std::io::Error,
     },
+    /// Shares that do not make one table.
+    #[error("cannot merge: {why}")]
+    Merge { why: String },
+    /// An interrupted run cannot be resumed.
+    #[error("cannot resume `{}`: {why}", path.display())]
+    Resume { path: PathBuf, why: String },
     /// The thread pool could not be built.
     #[error("cannot start {threads} threads: {message}")]
     Threads { threads: usize, message: String },
@@ -284,9 +290,7 @@ pub struct AtomicFile {
 impl AtomicFile {
     /// Creates `<path>.partial` (fails at once if the place is unwritable).
     pub fn create(path: &Path) -> Result<AtomicFile, TableWriteError> {
-        let mut partial = path.as_os_str().to_owned();
-        partial.push(".partial");
-        let partial = PathBuf::from(partial);
+        let partial = partial_path(path);
         let file = File::create(&partial).map_err(|source| TableWriteError::Io {
             path: path.to_owned(),
             source,
@@ -296,6 +300,45 @@ impl AtomicFile {
             partial,
             out: Some(BufWriter::new(file)),
         })
+    }
+
+    /// Reopens `<path>.partial` left by an interrupted run, cut to its
+    /// first `keep` bytes, for appending.
+    pub fn reopen(path: &Path, keep: u64) -> Result<AtomicFile, TableWriteError> {
+        let partial = partial_path(path);
+        let io = |source| TableWriteError::Io {
+            path: partial.clone(),
+            source,
+        };
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&partial)
+            .map_err(io)?;
+        file.set_len(keep).map_err(io)?;
+        Ok(AtomicFile {
+            path: path.to_owned(),
+            partial,
+            out: Some(BufWriter::new(file)),
+        })
+    }
+
+    /// Flushes what was written so far to the partial file.
+    pub fn flush(&mut self) -> Result<(), TableWriteError> {
+        match self.out.as_mut() {
+            Some(w) => w.flush().map_err(|source| TableWriteError::Io {
+                path: self.partial.clone(),
+                source,
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// Leaves the partial file in place when dropped (an interrupted run
+    /// that can be resumed).
+    pub fn keep_partial(mut self) -> Result<(), TableWriteError> {
+        self.flush()?;
+        self.out = None;
+        Ok(())
     }
 
     /// Appends one line.
@@ -339,7 +382,7 @@ impl Drop for AtomicFile {
 }
 
 /// A failed cell, as the sidecar records it.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct Failure {
     /// Desired apex height (m).
     pub h_d: f64,
@@ -350,7 +393,7 @@ pub struct Failure {
 }
 
 /// A cell with a warning, as the sidecar records it.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct Flagged {
     /// Desired apex height (m).
     pub h_d: f64,
@@ -363,7 +406,7 @@ pub struct Flagged {
 }
 
 /// What a table run did.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct Summary {
     /// Cells in the grid.
     pub cells: usize,
@@ -373,65 +416,366 @@ pub struct Summary {
     pub flagged: Vec<Flagged>,
 }
 
-/// Solves `grid` with `threads` worker threads and streams the rows to
-/// `csv` in grid order, calling `progress(cells_done)` after each chunk.
-pub fn run(
-    params: &Params,
-    grid: &Grid,
-    threads: usize,
-    csv: &mut AtomicFile,
-    mut progress: impl FnMut(usize),
-) -> Result<Summary, TableWriteError> {
-    use rayon::prelude::*;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| TableWriteError::Threads {
-            threads,
-            message: e.to_string(),
+/// One share of a grid's height rows: `index` of `count` (1-based), a
+/// contiguous block of rows, so that the shares joined in order are the
+/// whole table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
+pub struct Shard {
+    /// Which share, from 1.
+    pub index: usize,
+    /// How many shares.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole grid.
+    pub const WHOLE: Shard = Shard { index: 1, count: 1 };
+
+    /// Parses `I/N` with `1 ≤ I ≤ N`.
+    pub fn parse(text: &str) -> Option<Shard> {
+        let (i, n) = text.split_once('/')?;
+        let (index, count) = (i.trim().parse().ok()?, n.trim().parse().ok()?);
+        (1 <= index && index <= count).then_some(Shard { index, count })
+    }
+
+    /// The height rows of this share, of `nh` in all.
+    pub fn rows(&self, nh: usize) -> std::ops::Range<usize> {
+        (self.index - 1) * nh / self.count..self.index * nh / self.count
+    }
+}
+
+/// A table run: what to solve and how.
+#[derive(Clone, Copy, Debug)]
+pub struct Job<'a> {
+    /// The model.
+    pub params: &'a Params,
+    /// The whole grid.
+    pub grid: &'a Grid,
+    /// The share of it this run solves.
+    pub shard: Shard,
+    /// Worker threads.
+    pub threads: usize,
+}
+
+/// One journal record: what a failed or flagged cell of row `row` needs
+/// in the sidecar, kept beside the partial CSV so an interrupted run can
+/// be resumed.
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+struct Record {
+    row: usize,
+    failed: Option<Failure>,
+    flagged: Option<Flagged>,
+}
+
+/// The journal's first line: what the partial table is of.
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
+struct Manifest {
+    version: String,
+    params_toml: String,
+    grid: serde_json::Value,
+    shard: Shard,
+}
+
+/// The files of a run in progress: `<out>.partial` (the CSV so far) and
+/// `<out>.journal` (the manifest, then one record per failed or flagged
+/// cell), both flushed after every chunk of rows.
+pub struct Progress {
+    csv: AtomicFile,
+    journal: BufWriter<File>,
+    journal_path: PathBuf,
+    /// Height rows done (absolute indices `< next_row` within the shard).
+    next_row: usize,
+    summary: Summary,
+}
+
+impl Progress {
+    /// Starts a run of `job` writing `out`: creates the partial CSV with its
+    /// header and the journal with its manifest.
+    pub fn start(job: &Job<'_>, out: &Path) -> Result<Progress, TableWriteError> {
+        let mut csv = AtomicFile::create(out)?;
+        csv.line(&header())?;
+        let journal_path = journal_path(out);
+        let file = File::create(&journal_path).map_err(|source| TableWriteError::Io {
+            path: journal_path.clone(),
+            source,
         })?;
-    let settings = SolverSettings::default();
-    let vels = &grid.vels.values;
-    csv.line(&header())?;
-    let mut summary = Summary {
-        cells: grid.cells(),
-        failed: Vec::new(),
-        flagged: Vec::new(),
-    };
-    // Rows in chunks of a few per thread: memory stays flat in the number
-    // of heights, and the order of the output is the grid's.
-    let chunk = 2 * threads.max(1);
-    let mut done = 0;
-    for heights in grid.heights.values.chunks(chunk) {
-        let rows: Vec<Vec<Cell>> = pool.install(|| {
-            heights
-                .par_iter()
-                .map(|&h| solve_row(params, h, vels, &settings))
-                .collect()
-        });
-        for cell in rows.iter().flatten() {
-            csv.line(&cell.csv())?;
-            match &cell.result {
-                Err(reason) => summary.failed.push(Failure {
-                    h_d: cell.h_d,
-                    v_d: cell.v_d,
-                    reason: reason.clone(),
+        let mut p = Progress {
+            csv,
+            journal: BufWriter::new(file),
+            journal_path,
+            next_row: job.shard.rows(job.grid.heights.len()).start,
+            summary: Summary::new(job),
+        };
+        let manifest = manifest(job);
+        p.journal_line(&manifest)?;
+        p.flush()?;
+        Ok(p)
+    }
+
+    /// Picks up an interrupted run of `job` writing `out`: checks that the
+    /// journal's manifest matches the job, keeps the partial CSV's complete
+    /// height rows and their journal records, drops the rest.
+    pub fn resume(job: &Job<'_>, out: &Path) -> Result<Progress, TableWriteError> {
+        let journal_path = journal_path(out);
+        let partial = partial_path(out);
+        let bad = |why: String| TableWriteError::Resume {
+            path: out.to_owned(),
+            why,
+        };
+        let journal = std::fs::read_to_string(&journal_path)
+            .map_err(|_| bad("there is no interrupted run of it to resume".into()))?;
+        let mut lines = journal.lines();
+        let found: Manifest = lines
+            .next()
+            .and_then(|l| serde_json::from_str(l).ok())
+            .ok_or_else(|| bad("its journal is unreadable".into()))?;
+        if found != manifest(job) {
+            return Err(bad(
+                "the interrupted run had other parameters, grid, shard or version; start anew \
+                 without --resume"
+                    .into(),
+            ));
+        }
+        let text = std::fs::read(&partial).map_err(|_| {
+            bad(format!(
+                "its partial table {} is missing",
+                partial.display()
+            ))
+        })?;
+        let head = header();
+        if !text.starts_with(head.as_bytes()) {
+            return Err(bad("its partial table has another header".into()));
+        }
+        // Complete lines only, then whole height rows only.
+        let complete = text.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let body_lines = text[..complete]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            .saturating_sub(1);
+        let nv = job.grid.vels.len();
+        let range = job.shard.rows(job.grid.heights.len());
+        let rows_done = (body_lines / nv).min(range.len());
+        let mut keep = 0;
+        let mut seen = 0;
+        for (i, &b) in text.iter().enumerate() {
+            if b == b'\n' {
+                seen += 1;
+                if seen == 1 + rows_done * nv {
+                    keep = i + 1;
+                    break;
+                }
+            }
+        }
+        let next_row = range.start + rows_done;
+        let mut summary = Summary::new(job);
+        let mut records = Vec::new();
+        for line in lines {
+            let Ok(r) = serde_json::from_str::<Record>(line) else {
+                break; // a torn last line
+            };
+            if r.row < next_row {
+                summary.absorb(&r);
+                records.push(r);
+            }
+        }
+        let csv = AtomicFile::reopen(out, keep as u64)?;
+        let file = File::create(&journal_path).map_err(|source| TableWriteError::Io {
+            path: journal_path.clone(),
+            source,
+        })?;
+        let mut p = Progress {
+            csv,
+            journal: BufWriter::new(file),
+            journal_path,
+            next_row,
+            summary,
+        };
+        p.journal_line(&found)?;
+        for r in &records {
+            p.journal_line(r)?;
+        }
+        p.flush()?;
+        Ok(p)
+    }
+
+    /// Stops here, leaving the partial files for [`Progress::resume`].
+    pub fn interrupt(mut self) -> Result<(), TableWriteError> {
+        self.flush()?;
+        self.csv.keep_partial()
+    }
+
+    /// Height rows already done (absolute index of the next one).
+    pub fn next_row(&self) -> usize {
+        self.next_row
+    }
+
+    fn journal_line<T: Serialize>(&mut self, value: &T) -> Result<(), TableWriteError> {
+        let text = serde_json::to_string(value).map_err(|e| TableWriteError::Io {
+            path: self.journal_path.clone(),
+            source: std::io::Error::other(e),
+        })?;
+        self.journal
+            .write_all(text.as_bytes())
+            .and_then(|()| self.journal.write_all(b"\n"))
+            .map_err(|source| TableWriteError::Io {
+                path: self.journal_path.clone(),
+                source,
+            })
+    }
+
+    fn flush(&mut self) -> Result<(), TableWriteError> {
+        self.csv.flush()?;
+        self.journal.flush().map_err(|source| TableWriteError::Io {
+            path: self.journal_path.clone(),
+            source,
+        })
+    }
+
+    /// Appends the solved row `row`.
+    fn push_row(&mut self, row: usize, cells: &[Cell]) -> Result<(), TableWriteError> {
+        for cell in cells {
+            self.csv.line(&cell.csv())?;
+            let record = match &cell.result {
+                Err(reason) => Some(Record {
+                    row,
+                    failed: Some(Failure {
+                        h_d: cell.h_d,
+                        v_d: cell.v_d,
+                        reason: reason.clone(),
+                    }),
+                    flagged: None,
                 }),
                 Ok(CellData {
                     warning: Some(w), ..
-                }) => summary.flagged.push(Flagged {
-                    h_d: cell.h_d,
-                    v_d: cell.v_d,
-                    warning: *w,
-                    message: w.to_string(),
+                }) => Some(Record {
+                    row,
+                    failed: None,
+                    flagged: Some(Flagged {
+                        h_d: cell.h_d,
+                        v_d: cell.v_d,
+                        warning: *w,
+                        message: w.to_string(),
+                    }),
                 }),
-                Ok(_) => {}
+                Ok(_) => None,
+            };
+            if let Some(r) = record {
+                self.summary.absorb(&r);
+                self.journal_line(&r)?;
             }
         }
-        done += rows.iter().map(Vec::len).sum::<usize>();
-        progress(done);
+        self.next_row = row + 1;
+        Ok(())
     }
-    Ok(summary)
+
+    /// Renames the table into place, writes its sidecar, removes the journal.
+    pub fn finish(self, job: &Job<'_>, out: &Path) -> Result<Summary, TableWriteError> {
+        let mut json = AtomicFile::create(&sidecar_path(out))?;
+        let text =
+            serde_json::to_string_pretty(&Sidecar::new(job, &self.summary)).map_err(|e| {
+                TableWriteError::Io {
+                    path: sidecar_path(out),
+                    source: std::io::Error::other(e),
+                }
+            })?;
+        json.line(&text)?;
+        self.csv.commit()?;
+        json.commit()?;
+        drop(self.journal);
+        let _ = std::fs::remove_file(&self.journal_path);
+        Ok(self.summary)
+    }
+}
+
+fn manifest(job: &Job<'_>) -> Manifest {
+    Manifest {
+        version: env!("CARGO_PKG_VERSION").into(),
+        params_toml: job.params.to_toml(),
+        grid: serde_json::to_value(job.grid).unwrap_or(serde_json::Value::Null),
+        shard: job.shard,
+    }
+}
+
+/// `<out>.partial`.
+pub fn partial_path(out: &Path) -> PathBuf {
+    let mut p = out.as_os_str().to_owned();
+    p.push(".partial");
+    PathBuf::from(p)
+}
+
+/// `<out>.journal`.
+pub fn journal_path(out: &Path) -> PathBuf {
+    let mut p = out.as_os_str().to_owned();
+    p.push(".journal");
+    PathBuf::from(p)
+}
+
+/// Solves the rows of `job` from `progress.next_row()` on, streaming them
+/// to the partial files in grid order (flushed after every chunk), and
+/// calls `report(cells_done)` after each chunk. Interrupting it loses at
+/// most the chunk in flight; [`Progress::resume`] picks up from there.
+pub fn run(
+    job: &Job<'_>,
+    progress: &mut Progress,
+    stop_after_rows: Option<usize>,
+    mut report: impl FnMut(usize),
+) -> Result<bool, TableWriteError> {
+    use rayon::prelude::*;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(job.threads)
+        .build()
+        .map_err(|e| TableWriteError::Threads {
+            threads: job.threads,
+            message: e.to_string(),
+        })?;
+    let settings = SolverSettings::default();
+    let vels = &job.grid.vels.values;
+    let range = job.shard.rows(job.grid.heights.len());
+    // Rows in chunks of a few per thread: memory stays flat in the number
+    // of heights, and the order of the output is the grid's.
+    let chunk = 2 * job.threads.max(1);
+    let mut solved = 0;
+    while progress.next_row < range.end {
+        if stop_after_rows.is_some_and(|n| solved >= n) {
+            return Ok(false);
+        }
+        let first = progress.next_row;
+        let last = (first + chunk).min(range.end);
+        let heights = &job.grid.heights.values[first..last];
+        let rows: Vec<Vec<Cell>> = pool.install(|| {
+            heights
+                .par_iter()
+                .map(|&h| solve_row(job.params, h, vels, &settings))
+                .collect()
+        });
+        for (k, cells) in rows.iter().enumerate() {
+            progress.push_row(first + k, cells)?;
+        }
+        progress.flush()?;
+        solved += rows.len();
+        report((progress.next_row - range.start) * vels.len());
+    }
+    Ok(true)
+}
+
+impl Summary {
+    fn new(job: &Job<'_>) -> Summary {
+        Summary {
+            cells: job.shard.rows(job.grid.heights.len()).len() * job.grid.vels.len(),
+            failed: Vec::new(),
+            flagged: Vec::new(),
+        }
+    }
+
+    fn absorb(&mut self, r: &Record) {
+        if let Some(f) = &r.failed {
+            self.failed.push(f.clone());
+        }
+        if let Some(f) = &r.flagged {
+            self.flagged.push(f.clone());
+        }
+    }
 }
 
 /// The JSON sidecar: everything needed to know what the table is.
@@ -451,13 +795,17 @@ pub struct Sidecar<'a> {
     pub tolerances: serde_json::Value,
     /// The CSV columns.
     pub columns: Vec<&'static str>,
+    /// The share of the grid this file holds (absent for the whole grid).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
     /// Failed cells and flagged ones.
     pub summary: &'a Summary,
 }
 
 impl<'a> Sidecar<'a> {
-    /// The sidecar of a table of `grid` with `params`.
-    pub fn new(params: &Params, grid: &'a Grid, summary: &'a Summary) -> Sidecar<'a> {
+    /// The sidecar of the table `job` made.
+    pub fn new(job: &Job<'a>, summary: &'a Summary) -> Sidecar<'a> {
+        let (params, grid) = (job.params, job.grid);
         let params_toml = params.to_toml();
         let params_value = toml::from_str::<toml::Table>(&params_toml)
             .ok()
@@ -483,6 +831,7 @@ impl<'a> Sidecar<'a> {
                 .chain(EXTRA_COLUMNS.iter())
                 .copied()
                 .collect(),
+            shard: (job.shard != Shard::WHOLE).then_some(job.shard),
             summary,
         }
     }
@@ -491,4 +840,126 @@ impl<'a> Sidecar<'a> {
 /// The sidecar's path beside `csv`: `gains.csv` → `gains.json`.
 pub fn sidecar_path(csv: &Path) -> PathBuf {
     csv.with_extension("json")
+}
+
+/// Joins the shares of a table made with `--shard I/N` into `out`, after
+/// checking that they come from the same version, parameters, tolerances and
+/// grid, that they are exactly the shares 1 to N, and that each holds all
+/// its rows. The result (CSV and sidecar) is byte-identical to the table
+/// made in one run.
+pub fn merge(parts: &[PathBuf], out: &Path) -> Result<(), TableWriteError> {
+    let bad = |why: String| TableWriteError::Merge { why };
+    let mut shares = Vec::new();
+    for csv in parts {
+        let side = sidecar_path(csv);
+        let text = std::fs::read_to_string(&side)
+            .map_err(|e| bad(format!("cannot read the sidecar {}: {e}", side.display())))?;
+        let meta: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+            bad(format!(
+                "{} is not a slipsearch sidecar: {e}",
+                side.display()
+            ))
+        })?;
+        let shard: Shard = serde_json::from_value(meta["shard"].clone()).map_err(|_| {
+            bad(format!(
+                "{} is not a share: it was not made with --shard I/N",
+                csv.display()
+            ))
+        })?;
+        let body = std::fs::read_to_string(csv)
+            .map_err(|e| bad(format!("cannot read {}: {e}", csv.display())))?;
+        shares.push((csv.clone(), meta, shard, body));
+    }
+    let count = shares.len();
+    shares.sort_by_key(|s| s.2.index);
+    let first = shares[0].1.clone();
+    for (path, meta, shard, _) in &shares {
+        for key in [
+            "generator",
+            "version",
+            "params_toml",
+            "tolerances",
+            "grid",
+            "columns",
+        ] {
+            if meta[key] != first[key] {
+                return Err(bad(format!(
+                    "{} differs from {} in its {key}: shares must come from one table command",
+                    path.display(),
+                    shares[0].0.display()
+                )));
+            }
+        }
+        if shard.count != count {
+            return Err(bad(format!(
+                "{} is share {}/{}, but {count} shares were given",
+                path.display(),
+                shard.index,
+                shard.count
+            )));
+        }
+    }
+    for (k, (path, _, shard, _)) in shares.iter().enumerate() {
+        if shard.index != k + 1 {
+            return Err(bad(format!(
+                "share {} is missing or given twice (see {})",
+                k + 1,
+                path.display()
+            )));
+        }
+    }
+    let grid: Grid = serde_json::from_value(first["grid"].clone())
+        .map_err(|e| bad(format!("unreadable grid in the sidecar: {e}")))?;
+    let (nh, nv) = (grid.heights.len(), grid.vels.len());
+    let head = header();
+    let mut csv = AtomicFile::create(out)?;
+    csv.line(&head)?;
+    let (mut failed, mut flagged) = (Vec::new(), Vec::new());
+    for (path, meta, shard, body) in &shares {
+        let mut lines = body.lines();
+        if lines.next() != Some(head.as_str()) {
+            return Err(bad(format!("{} has another header", path.display())));
+        }
+        let rows: Vec<&str> = lines.collect();
+        let range = shard.rows(nh);
+        if rows.len() != range.len() * nv {
+            return Err(bad(format!(
+                "{} holds {} rows, share {}/{} of this grid has {}",
+                path.display(),
+                rows.len(),
+                shard.index,
+                shard.count,
+                range.len() * nv
+            )));
+        }
+        for (k, row) in rows.iter().enumerate() {
+            let h: Option<f64> = row.split(',').next().and_then(|f| f.parse().ok());
+            if h != Some(grid.heights.values[range.start + k / nv]) {
+                return Err(bad(format!(
+                    "{} line {}: height {:?} is not this share's",
+                    path.display(),
+                    k + 2,
+                    row.split(',').next().unwrap_or("")
+                )));
+            }
+            csv.line(row)?;
+        }
+        for (list, key) in [(&mut failed, "failed"), (&mut flagged, "flagged")] {
+            if let Some(a) = meta["summary"][key].as_array() {
+                list.extend(a.iter().cloned());
+            }
+        }
+    }
+    let mut meta = first.clone();
+    if let Some(m) = meta.as_object_mut() {
+        m.shift_remove("shard");
+    }
+    meta["summary"]["cells"] = serde_json::Value::from(nh * nv);
+    meta["summary"]["failed"] = serde_json::Value::Array(failed);
+    meta["summary"]["flagged"] = serde_json::Value::Array(flagged);
+    let text = serde_json::to_string_pretty(&meta).map_err(|e| bad(e.to_string()))?;
+    let mut json = AtomicFile::create(&sidecar_path(out))?;
+    json.line(&text)?;
+    csv.commit()?;
+    json.commit()
 }

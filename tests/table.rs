@@ -277,3 +277,103 @@ fn tables_load_and_export() {
     let o = slipsearch(&["export", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn shards_merged_equal_the_whole_table() {
+    let dir = scratch("shards");
+    let grid = ["--heights", "0.6:1.4:0.2", "--vels", "-0.4:0.4:0.4"];
+    let whole = table(&dir, "whole.csv", &grid);
+    let mut parts = Vec::new();
+    for i in 1..=3 {
+        let mut a = grid.to_vec();
+        let shard = format!("{i}/3");
+        a.extend_from_slice(&["--shard", &shard]);
+        parts.push(table(&dir, &format!("part{i}.csv"), &a));
+    }
+    let merged = dir.join("merged.csv");
+    // Given in any order.
+    let o = slipsearch(&[
+        "merge",
+        parts[2].to_str().unwrap(),
+        parts[0].to_str().unwrap(),
+        parts[1].to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::read(&whole).unwrap(),
+        std::fs::read(&merged).unwrap()
+    );
+    assert_eq!(
+        std::fs::read_to_string(whole.with_extension("json")).unwrap(),
+        std::fs::read_to_string(merged.with_extension("json")).unwrap()
+    );
+    // Shares that do not make one table are refused, with nothing written.
+    let bad = dir.join("bad.csv");
+    let refuse = |args: &[&str], words: &str| {
+        let mut all = vec!["merge"];
+        all.extend_from_slice(args);
+        all.extend_from_slice(&["--out", bad.to_str().unwrap()]);
+        let o = slipsearch(&all);
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(words), "{args:?}: {err}");
+        assert!(!bad.exists());
+    };
+    let p: Vec<&str> = parts.iter().map(|p| p.to_str().unwrap()).collect();
+    refuse(&[p[0], p[1]], "2 shares were given");
+    refuse(&[p[0], p[1], p[1]], "share 3 is missing or given twice");
+    refuse(&[whole.to_str().unwrap()], "not a share");
+    let mut a = grid.to_vec();
+    a.extend_from_slice(&["--shard", "3/3", "--set", "k=6000"]);
+    let other = table(&dir, "other.csv", &a);
+    refuse(&[p[0], p[1], other.to_str().unwrap()], "params_toml");
+}
+
+#[test]
+fn a_resumed_run_equals_an_uninterrupted_one() {
+    let dir = scratch("resume");
+    let grid = [
+        "--heights",
+        "0.6:1.4:0.1",
+        "--vels",
+        "-0.3:0.3:0.3",
+        "--threads",
+        "1",
+    ];
+    let whole = table(&dir, "whole.csv", &grid);
+    let out = dir.join("t.csv");
+    let run = |extra: &[&str]| {
+        let mut a = vec!["table", "--out", out.to_str().unwrap()];
+        a.extend_from_slice(&grid);
+        a.extend_from_slice(extra);
+        slipsearch(&a)
+    };
+    // Interrupted after 3 of 9 height rows: nothing under the final name.
+    let o = run(&["--interrupt-after", "3"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(!out.exists());
+    let partial = dir.join("t.csv.partial");
+    assert!(partial.exists());
+    // A torn last line, as a kill mid-write leaves.
+    let mut text = std::fs::read_to_string(&partial).unwrap();
+    text.push_str("0.9,-0.3,tr");
+    std::fs::write(&partial, text).unwrap();
+    // Other parameters cannot resume it.
+    let o = run(&["--resume", "--set", "k=6000"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("other parameters"));
+    let o = run(&["--resume"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read(&whole).unwrap(), std::fs::read(&out).unwrap());
+    assert_eq!(
+        std::fs::read(whole.with_extension("json")).unwrap(),
+        std::fs::read(out.with_extension("json")).unwrap()
+    );
+    assert!(!partial.exists() && !dir.join("t.csv.journal").exists());
+    // Nothing to resume.
+    let o = run(&["--resume"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no interrupted run"));
+}
