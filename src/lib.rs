@@ -23,6 +23,7 @@
 //! * [`canonical`]: the conservative SLIP's apex-height return map, for the
 //!   validation against Seyfarth et al. (2003).
 //! * [`report`]: what the command line prints.
+//! * [`trajectory`]: one hop sampled on a time grid, for plots.
 //! * [`gaintable`]: the gain-table CSV, validated, and the allocation-free
 //!   bilinear look-up of `(u*, K, A, B)` the controller makes at each apex.
 //! * [`export`]: a loaded gain table as Rust, C or JSON source for the
@@ -60,3 +61,4 @@ pub mod s2s;
 pub mod swing;
 pub mod table;
 pub mod thrust;
+pub mod trajectory;

@@ -133,25 +133,44 @@ pub struct PoincareMap {
 }
 
 /// Tracks the peak thrust over accepted steps and the peak compression.
+/// Receives the accepted steps of every phase, e.g. to sample the
+/// trajectory; `()` receives nothing.
+pub trait Recorder {
+    /// One accepted step of a flight phase.
+    fn flight<const M: usize>(&mut self, _sys: &Flight, _step: &Step<'_, M>) {}
+    /// One accepted step of stance.
+    fn stance<const M: usize>(&mut self, _sys: &Stance, _step: &Step<'_, M>) {}
+}
+
+impl Recorder for () {}
+
 /// Only for the full report (`M = N`): the fast path keeps no peaks.
-struct Peaks<'a, S> {
+struct Peaks<'a, S, R> {
     sys: &'a S,
     peak_thrust: f64,
     min_length: f64,
+    rec: &'a mut R,
 }
 
-impl<const M: usize> Observer<M> for Peaks<'_, Flight> {
+impl<const M: usize, R: Recorder> Observer<M> for Peaks<'_, Flight, R> {
     fn step(&mut self, step: &Step<'_, M>) {
+        self.rec.flight(self.sys, step);
         if M > N_MECHANICS {
             // The thrust at the step's end is the impulse's slope there
-            // (the FSAL evaluation), no extra work.
-            self.peak_thrust = self.peak_thrust.max(step.slope_end()[ix::IMPULSE]);
+            // (the FSAL evaluation), no extra work; at an event inside the
+            // step it is evaluated there.
+            let f = match step.slope_end() {
+                Some(slope) => slope[ix::IMPULSE],
+                None => self.sys.thrust(step.t1(), step.y1()),
+            };
+            self.peak_thrust = self.peak_thrust.max(f);
         }
     }
 }
 
-impl<const M: usize> Observer<M> for Peaks<'_, Stance> {
+impl<const M: usize, R: Recorder> Observer<M> for Peaks<'_, Stance, R> {
     fn step(&mut self, step: &Step<'_, M>) {
+        self.rec.stance(self.sys, step);
         if M > N_MECHANICS {
             let l = self.sys.leg(step.y1()).length;
             self.min_length = self.min_length.min(l);
@@ -197,33 +216,47 @@ impl PoincareMap {
     /// desired apex height `h_d` (m), on flat ground at height 0, with the
     /// full report.
     pub fn step(&mut self, apex: Apex, u: f64, h_d: f64) -> Result<StepReport, MapError> {
-        self.run::<N>(apex, u, h_d)
+        self.run::<N, ()>(apex, u, h_d, &mut ())
+    }
+
+    /// [`PoincareMap::step`], with every accepted step handed to `rec` as
+    /// well (the same trajectory).
+    pub fn step_recorded<R: Recorder>(
+        &mut self,
+        apex: Apex,
+        u: f64,
+        h_d: f64,
+        rec: &mut R,
+    ) -> Result<StepReport, MapError> {
+        self.run::<N, R>(apex, u, h_d, rec)
     }
 
     /// The next apex alone: the same trajectory as [`PoincareMap::step`]
     /// (the quadratures it leaves out take no part in step-size control),
     /// cheaper; the report's integrals and peaks are NaN.
     pub fn next_apex(&mut self, apex: Apex, u: f64, h_d: f64) -> Result<StepReport, MapError> {
-        self.run::<N_MECHANICS>(apex, u, h_d)
+        self.run::<N_MECHANICS, ()>(apex, u, h_d, &mut ())
     }
 
-    fn run<const M: usize>(
+    fn run<const M: usize, R: Recorder>(
         &mut self,
         apex: Apex,
         u: f64,
         h_d: f64,
+        rec: &mut R,
     ) -> Result<StepReport, MapError> {
         self.integrator.reset_stats();
-        let out = self.run_phases::<M>(apex, u, h_d);
+        let out = self.run_phases::<M, R>(apex, u, h_d, rec);
         self.work += self.integrator.stats().rhs_evals;
         out
     }
 
-    fn run_phases<const M: usize>(
+    fn run_phases<const M: usize, R: Recorder>(
         &mut self,
         apex: Apex,
         u: f64,
         h_d: f64,
+        rec: &mut R,
     ) -> Result<StepReport, MapError> {
         for (name, value) in [("z", apex.z), ("xd", apex.xd), ("u", u), ("h_d", h_d)] {
             if !value.is_finite() {
@@ -252,6 +285,7 @@ impl PoincareMap {
             sys: &descent,
             peak_thrust: descent.thrust(0.0, &y),
             min_length: f64::INFINITY,
+            rec: &mut *rec,
         };
         let (t_td, y_td) = self.phase(&descent, 0.0, y, leg.end(), FLIGHT_H_MAX, &mut peaks)?;
         let mut peak_thrust = peaks.peak_thrust;
@@ -264,6 +298,7 @@ impl PoincareMap {
             sys: &stance,
             peak_thrust: 0.0,
             min_length: stance.leg(&y_td).length,
+            rec: &mut *rec,
         };
         let (t_lo, y_lo) = self.phase(&stance, t_td, y_td, None, f64::INFINITY, &mut peaks)?;
         let min_length = peaks.min_length;
@@ -281,6 +316,7 @@ impl PoincareMap {
             sys: &ascent,
             peak_thrust: ascent.thrust(t_lo, &y_lo),
             min_length: f64::INFINITY,
+            rec: &mut *rec,
         };
         let (t_ap, y_ap) = self.phase(&ascent, t_lo, y_lo, leg.end(), FLIGHT_H_MAX, &mut peaks)?;
         peak_thrust = peak_thrust.max(peaks.peak_thrust).max(p.f_min);

@@ -398,6 +398,11 @@ impl Stance {
         }
     }
 
+    /// The thrust held in stance, `F_min` (N).
+    pub fn f_min(&self) -> f64 {
+        self.f_min
+    }
+
     /// The leg angle from the vertical (rad), positive with the foot ahead.
     pub fn angle<const M: usize>(&self, y: &State<M>) -> f64 {
         (self.foot[0] - y[ix::X]).atan2(y[ix::Z] - self.foot[1])

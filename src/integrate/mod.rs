@@ -215,12 +215,17 @@ impl<const N: usize> Dense<N> {
 #[derive(Clone, Copy, Debug)]
 pub struct Step<'a, const N: usize> {
     t0: f64,
+    /// The end of the accepted step (the dense output spans `[t0, t1]`).
     t1: f64,
     h: f64,
     y0: &'a State<N>,
     y1: &'a State<N>,
     k1: &'a State<N>,
     k: &'a [State<N>; 5],
+    /// Where the integration really went: `t1`, or the time of a terminal
+    /// event inside the step.
+    t_end: f64,
+    y_end: &'a State<N>,
 }
 
 impl<const N: usize> Step<'_, N> {
@@ -228,17 +233,19 @@ impl<const N: usize> Step<'_, N> {
     pub fn t0(&self) -> f64 {
         self.t0
     }
-    /// End of the step (s).
+    /// End of the step (s): the step's own end, or the time of the
+    /// terminal event that ended the integration inside it.
     pub fn t1(&self) -> f64 {
-        self.t1
+        self.t_end
     }
-    /// The state at the end of the step.
+    /// The state at [`Step::t1`].
     pub fn y1(&self) -> &State<N> {
-        self.y1
+        self.y_end
     }
-    /// The slope `f(t1, y1)` at the end of the step (the FSAL evaluation).
-    pub fn slope_end(&self) -> &State<N> {
-        &self.k[4]
+    /// The slope `f(t1, y1)` at the end of the step (the FSAL evaluation);
+    /// `None` when a terminal event cut the step short.
+    pub fn slope_end(&self) -> Option<&State<N>> {
+        (self.t_end == self.t1).then_some(&self.k[4])
     }
     /// The step's dense output (computed on each call).
     pub fn dense(&self) -> Dense<N> {
@@ -389,16 +396,23 @@ impl Dopri5 {
                 y1: &y1,
                 k1: &f,
                 k: &k,
+                t_end: t1,
+                y_end: &y1,
             };
-            let event = self.locate_events(sys, &step, &mut g_prev, observer);
-            observer.step(&step);
-            if let Some((index, te, ye)) = event {
+            if let Some((index, te, ye)) = self.locate_events(sys, &step, &mut g_prev, observer) {
+                // The observer sees the step up to the event only.
+                observer.step(&Step {
+                    t_end: te,
+                    y_end: &ye,
+                    ..step
+                });
                 return Ok(Outcome {
                     stop: Stop::Event(index),
                     t: te,
                     y: ye,
                 });
             }
+            observer.step(&step);
             t = t1;
             y = y1;
             f = f1;
