@@ -215,15 +215,15 @@ impl<const N: usize> Dense<N> {
 #[derive(Clone, Copy, Debug)]
 pub struct Step<'a, const N: usize> {
     t0: f64,
-    /// The end of the accepted step (the dense output spans `[t0, t1]`).
-    t1: f64,
+    /// The end of the accepted step (the dense output spans it).
+    t_full: f64,
     h: f64,
     y0: &'a State<N>,
-    y1: &'a State<N>,
+    y_full: &'a State<N>,
     k1: &'a State<N>,
     k: &'a [State<N>; 5],
-    /// Where the integration really went: `t1`, or the time of a terminal
-    /// event inside the step.
+    /// Where the integration really went: `t_full`, or the time of a
+    /// terminal event inside the step.
     t_end: f64,
     y_end: &'a State<N>,
 }
@@ -245,11 +245,11 @@ impl<const N: usize> Step<'_, N> {
     /// The slope `f(t1, y1)` at the end of the step (the FSAL evaluation);
     /// `None` when a terminal event cut the step short.
     pub fn slope_end(&self) -> Option<&State<N>> {
-        (self.t_end == self.t1).then_some(&self.k[4])
+        (self.t_end == self.t_full).then_some(&self.k[4])
     }
     /// The step's dense output (computed on each call).
     pub fn dense(&self) -> Dense<N> {
-        dense_output(self.t0, self.h, self.y0, self.y1, self.k1, self.k)
+        dense_output(self.t0, self.h, self.y0, self.y_full, self.k1, self.k)
     }
 }
 
@@ -390,10 +390,10 @@ impl Dopri5 {
             let t1 = if landing { target } else { t + h };
             let step = Step {
                 t0: t,
-                t1,
+                t_full: t1,
                 h,
                 y0: &y,
-                y1: &y1,
+                y_full: &y1,
                 k1: &f,
                 k: &k,
                 t_end: t1,
@@ -584,9 +584,9 @@ impl Dopri5 {
         if n_ev == 0 {
             return None;
         }
-        let (t0, t1) = (step.t0, step.t1);
+        let (t0, t1) = (step.t0, step.t_full);
         let mut g_end = [0.0; MAX_EVENTS];
-        sys.guards(t1, step.y1, &mut g_end);
+        sys.guards(t1, step.y_full, &mut g_end);
         self.stats.guard_evals += 1;
         let may_hide = |i: usize, ta: f64, tb: f64, ga: f64, gb: f64| {
             self.opts.hidden_crossings
@@ -672,7 +672,7 @@ impl Dopri5 {
             found.sort_by(|a, b| a.0.total_cmp(&b.0));
             for &(te, i) in found.iter() {
                 let ye = if te == t1 {
-                    *step.y1
+                    *step.y_full
                 } else {
                     dense.get_or_insert_with(|| step.dense()).eval(te)
                 };
