@@ -141,6 +141,51 @@ struct ModelArgs {
     json: bool,
 }
 
+/// A progress line on standard error (cells done, rate, time left), drawn
+/// only when standard error is a terminal.
+struct ProgressBar {
+    total: usize,
+    start_done: usize,
+    started: std::time::Instant,
+    tty: bool,
+}
+
+impl ProgressBar {
+    fn new(total: usize, start_done: usize) -> ProgressBar {
+        use std::io::IsTerminal;
+        ProgressBar {
+            total,
+            start_done,
+            started: std::time::Instant::now(),
+            tty: std::io::stderr().is_terminal(),
+        }
+    }
+
+    fn show(&mut self, done: usize) {
+        if !self.tty || self.total == 0 {
+            return;
+        }
+        let done = done.min(self.total).max(self.start_done);
+        let elapsed = self.started.elapsed().as_secs_f64();
+        let rate = (done - self.start_done) as f64 / elapsed.max(1e-9);
+        let left = (self.total - done) as f64 / rate.max(1e-9);
+        let width = 30;
+        let filled = width * done / self.total;
+        eprint!(
+            "\r[{}{}] {done}/{} cells, {rate:.0} cells/s, {left:.0} s left ",
+            "#".repeat(filled),
+            " ".repeat(width - filled),
+            self.total
+        );
+    }
+
+    fn clear(&self) {
+        if self.tty {
+            eprint!("\r{}\r", " ".repeat(80));
+        }
+    }
+}
+
 /// A writer of one export format.
 type Exporter = fn(&GainTable) -> String;
 
@@ -286,8 +331,12 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             };
             let started = std::time::Instant::now();
             let solve_err = |e: table::TableWriteError| Failure::Solve(e.to_string());
-            let complete =
-                table::run(&job, &mut progress, interrupt_after, |_| {}).map_err(solve_err)?;
+            let rows = shard.rows(grid.heights.len());
+            let already = (progress.next_row() - rows.start) * grid.vels.len();
+            let mut bar = ProgressBar::new(rows.len() * grid.vels.len(), already);
+            let complete = table::run(&job, &mut progress, interrupt_after, |done| bar.show(done))
+                .map_err(solve_err)?;
+            bar.clear();
             if !complete {
                 progress.interrupt().map_err(solve_err)?;
                 eprintln!("stopped as asked; continue with --resume");
