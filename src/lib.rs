@@ -28,6 +28,8 @@
 //!   bilinear look-up of `(u*, K, A, B)` the controller makes at each apex.
 //! * [`export`]: a loaded gain table as Rust, C or JSON source for the
 //!   embedded controller.
+//! * [`plot`]: the gain table as heatmaps and one hop in the style of the
+//!   paper's Fig. 4, as SVG or PNG with an embedded font.
 //!
 //! ```
 //! use slipsearch::map::PoincareMap;
@@ -56,6 +58,7 @@ pub mod map;
 pub mod model;
 pub mod orbit;
 pub mod params;
+pub mod plot;
 pub mod report;
 pub mod s2s;
 pub mod swing;

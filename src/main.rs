@@ -9,9 +9,11 @@ use slipsearch::grid::{Axis, Grid};
 use slipsearch::map::{Apex, MapError, PoincareMap};
 use slipsearch::orbit::{self, Guess, OrbitError, OrbitRequest, SolverSettings};
 use slipsearch::params::{parse_angle, Params};
+use slipsearch::plot::{self, Format};
 use slipsearch::report::{MapSummary, OrbitSummary};
 use slipsearch::s2s;
 use slipsearch::table::{self, AtomicFile, Job, Progress, Shard};
+use slipsearch::trajectory;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -37,8 +39,21 @@ enum Command {
         /// Desired apex forward velocity v_d (m/s).
         #[arg(long, allow_hyphen_values = true)]
         vel: f64,
+        /// Also draw the orbit (path with the leg at touchdown and liftoff,
+        /// leg angle, thrust with its bounds, ground force) to FILE (.svg or
+        /// .png).
+        #[arg(long, value_name = "FILE")]
+        plot: Option<PathBuf>,
         #[command(flatten)]
         model: ModelArgs,
+    },
+    /// Draw heatmaps of u*, K and A over a gain table (.svg or .png).
+    Plot {
+        /// The gain table (CSV from `slipsearch table`).
+        table: PathBuf,
+        /// The picture to write (.svg or .png).
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
     },
     /// Evaluate the apex-to-apex Poincaré map once.
     Map {
@@ -404,8 +419,24 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             emit(&params(&model)?.to_toml())?;
             Ok(ExitCode::SUCCESS)
         }
-        Command::Orbit { height, vel, model } => {
+        Command::Plot { table, out } => {
+            Format::from_path(&out).map_err(|e| Failure::Input(e.to_string()))?;
+            let gains =
+                GainTable::from_csv_path(&table).map_err(|e| Failure::Input(e.to_string()))?;
+            plot::plot_table(&gains, &out).map_err(|e| Failure::Input(e.to_string()))?;
+            eprintln!("wrote {}", out.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Orbit {
+            height,
+            vel,
+            plot: plot_path,
+            model,
+        } => {
             let p = params(&model.params)?;
+            if let Some(path) = &plot_path {
+                Format::from_path(path).map_err(|e| Failure::Input(e.to_string()))?;
+            }
             let request = OrbitRequest {
                 h_d: finite("height", height)?,
                 v_d: finite("vel", vel)?,
@@ -444,6 +475,23 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 if model.json {
                     eprintln!("warning: {w}");
                 }
+            }
+            if let Some(path) = &plot_path {
+                let (report, samples) = trajectory::sample_step(
+                    &mut map,
+                    orbit.apex(),
+                    orbit.u_star,
+                    request.h_d,
+                    1e-3,
+                )
+                .map_err(|e| Failure::Solve(e.to_string()))?;
+                plot::plot_orbit(&report, &samples, &p, path).map_err(|e| match e {
+                    plot::PlotError::Io { .. } | plot::PlotError::Format { .. } => {
+                        Failure::Input(e.to_string())
+                    }
+                    _ => Failure::Solve(e.to_string()),
+                })?;
+                eprintln!("wrote {}", path.display());
             }
             if orbit.converged {
                 Ok(ExitCode::SUCCESS)

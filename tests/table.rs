@@ -377,3 +377,60 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no interrupted run"));
 }
+
+#[test]
+fn plots_from_the_command_line() {
+    let dir = scratch("plots");
+    let out = table(
+        &dir,
+        "p.csv",
+        &["--heights", "0.9,1.0,1.1", "--vels", "-0.5:0.5:0.5"],
+    );
+    let svg = dir.join("p.svg");
+    let o = slipsearch(&[
+        "plot",
+        out.to_str().unwrap(),
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.trim_end().ends_with("</svg>") && text.contains("u* (deg)"));
+    let png = dir.join("o.png");
+    let o = slipsearch(&[
+        "orbit",
+        "--height",
+        "1.1",
+        "--vel",
+        "0.5",
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(&std::fs::read(&png).unwrap()[..8], b"\x89PNG\r\n\x1a\n");
+    // An unknown format is bad input, refused before any work.
+    let pdf = dir.join("o.pdf");
+    for args in [
+        vec![
+            "plot",
+            out.to_str().unwrap(),
+            "--out",
+            pdf.to_str().unwrap(),
+        ],
+        vec![
+            "orbit",
+            "--height",
+            "1.1",
+            "--vel",
+            "0",
+            "--plot",
+            pdf.to_str().unwrap(),
+        ],
+    ] {
+        let o = slipsearch(&args);
+        assert_eq!(o.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&o.stderr).contains(".pdf"));
+        assert!(o.stdout.is_empty());
+        assert!(!pdf.exists());
+    }
+}
