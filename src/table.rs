@@ -494,22 +494,8 @@ impl Progress {
     pub fn start(job: &Job<'_>, out: &Path) -> Result<Progress, TableWriteError> {
         let mut csv = AtomicFile::create(out)?;
         csv.line(&header())?;
-        let journal_path = journal_path(out);
-        let file = File::create(&journal_path).map_err(|source| TableWriteError::Io {
-            path: journal_path.clone(),
-            source,
-        })?;
-        let mut p = Progress {
-            csv,
-            journal: BufWriter::new(file),
-            journal_path,
-            next_row: job.shard.rows(job.grid.heights.len()).start,
-            summary: Summary::new(job),
-        };
-        let manifest = manifest(job);
-        p.journal_line(&manifest)?;
-        p.flush()?;
-        Ok(p)
+        let first = job.shard.rows(job.grid.heights.len()).start;
+        Progress::open(csv, out, first, Summary::new(job), &manifest(job), &[])
     }
 
     /// Picks up an interrupted run of `job` writing `out`: checks that the
@@ -580,6 +566,19 @@ impl Progress {
             }
         }
         let csv = AtomicFile::reopen(out, keep as u64)?;
+        Progress::open(csv, out, next_row, summary, &found, &records)
+    }
+
+    /// A run at `next_row` with a fresh journal of `manifest` and `records`.
+    fn open(
+        csv: AtomicFile,
+        out: &Path,
+        next_row: usize,
+        summary: Summary,
+        manifest: &Manifest,
+        records: &[Record],
+    ) -> Result<Progress, TableWriteError> {
+        let journal_path = journal_path(out);
         let file = File::create(&journal_path).map_err(|source| TableWriteError::Io {
             path: journal_path.clone(),
             source,
@@ -591,8 +590,8 @@ impl Progress {
             next_row,
             summary,
         };
-        p.journal_line(&found)?;
-        for r in &records {
+        p.journal_line(manifest)?;
+        for r in records {
             p.journal_line(r)?;
         }
         p.flush()?;
