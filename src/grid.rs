@@ -11,6 +11,9 @@ use serde::Serialize;
 /// Most cells a grid may have without `--force`.
 pub const MAX_CELLS: usize = 1_000_000;
 
+/// Most values one range may expand to (`--force` or not).
+pub const MAX_AXIS: usize = 100_000_000;
+
 /// Why an axis or grid was refused.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum GridError {
@@ -95,10 +98,10 @@ impl Axis {
                 });
             }
             let span = (stop - start) / step;
-            if span > MAX_CELLS as f64 {
-                return Err(GridError::TooLarge {
-                    cells: span as usize,
-                });
+            if span > MAX_AXIS as f64 {
+                return Err(malformed(&format!(
+                    "it has more than {MAX_AXIS} values; coarsen the step"
+                )));
             }
             let n = (span + 1e-9).floor() as usize + 1;
             // Round to the most decimals written; exponent notation anywhere
@@ -233,7 +236,13 @@ mod tests {
         assert!(matches!(kind("0.5:1.5"), Malformed { .. }));
         assert!(matches!(kind("a,b"), Malformed { .. }));
         assert!(matches!(kind("0.5,0.5"), NotIncreasing { .. }));
-        assert!(matches!(kind("0:1:1e-9"), TooLarge { .. }));
+        assert!(matches!(kind("0:1:1e-9"), Malformed { .. }));
+        // One long axis is fine for the grid check with force.
+        let long = Axis::parse("vels", "0:2:0.000001").unwrap();
+        assert_eq!(long.len(), 2_000_001);
+        let one = Axis::parse("heights", "1").unwrap();
+        assert!(Grid::new(one.clone(), long.clone(), true).is_ok());
+        assert!(matches!(Grid::new(one, long, false), Err(TooLarge { .. })));
         let big = Grid::new(
             Axis::parse("heights", "0:999:1").unwrap(),
             Axis::parse("vels", "0:1000:1").unwrap(),

@@ -396,6 +396,14 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                     "nothing to export: give --rust FILE, --c FILE and/or --json FILE".into(),
                 ));
             }
+            for (i, (a, _)) in outputs.iter().enumerate() {
+                if outputs[..i].iter().any(|(b, _)| b == a) || a == &table {
+                    return Err(Failure::Input(format!(
+                        "{} is named twice: give every export (and the table) its own file",
+                        a.display()
+                    )));
+                }
+            }
             let gains =
                 GainTable::from_csv_path(&table).map_err(|e| Failure::Input(e.to_string()))?;
             // Create every file before writing any, so an unwritable one

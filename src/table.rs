@@ -229,7 +229,16 @@ pub fn solve_row(params: &Params, h_d: f64, vels: &[f64], settings: &SolverSetti
             for s in 1..n {
                 let vs = last.0 + (v - last.0) * s as f64 / n as f64;
                 match orbit::solve(&mut map, OrbitRequest { h_d, v_d: vs }, guess, settings) {
-                    Ok(o) if o.converged && o.warnings.is_empty() => {
+                    // The same test as a cell's own: converged and not
+                    // spurious (an unreachable or stroke warning on the way
+                    // does not stop the continuation).
+                    Ok(o)
+                        if o.converged
+                            && !matches!(
+                                o.warnings.first(),
+                                Some(OrbitWarning::Spurious { .. })
+                            ) =>
+                    {
                         if let Guess::Near { z, u, .. } = &mut guess {
                             (*z, *u) = (o.z_star, o.u_star);
                         }
@@ -481,6 +490,9 @@ struct Manifest {
 /// cell), both flushed after every chunk of rows.
 pub struct Progress {
     csv: AtomicFile,
+    /// The sidecar's partial file, created up front so that an unwritable
+    /// place fails before any work.
+    sidecar: Option<AtomicFile>,
     journal: BufWriter<File>,
     journal_path: PathBuf,
     /// Height rows done (absolute indices `< next_row` within the shard).
@@ -492,6 +504,7 @@ impl Progress {
     /// Starts a run of `job` writing `out`: creates the partial CSV with its
     /// header and the journal with its manifest.
     pub fn start(job: &Job<'_>, out: &Path) -> Result<Progress, TableWriteError> {
+        not_a_directory(out)?;
         let mut csv = AtomicFile::create(out)?;
         csv.line(&header())?;
         let first = job.shard.rows(job.grid.heights.len()).start;
@@ -502,6 +515,7 @@ impl Progress {
     /// journal's manifest matches the job, keeps the partial CSV's complete
     /// height rows and their journal records, drops the rest.
     pub fn resume(job: &Job<'_>, out: &Path) -> Result<Progress, TableWriteError> {
+        not_a_directory(out)?;
         let journal_path = journal_path(out);
         let partial = partial_path(out);
         let bad = |why: String| TableWriteError::Resume {
@@ -528,9 +542,11 @@ impl Progress {
                 partial.display()
             ))
         })?;
-        let head = header();
+        let head = format!("{}\n", header());
         if !text.starts_with(head.as_bytes()) {
-            return Err(bad("its partial table has another header".into()));
+            return Err(bad(
+                "its partial table has no complete header (or another one); start anew".into(),
+            ));
         }
         // Complete lines only, then whole height rows only.
         let complete = text.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
@@ -542,6 +558,23 @@ impl Progress {
         let nv = job.grid.vels.len();
         let range = job.shard.rows(job.grid.heights.len());
         let rows_done = (body_lines / nv).min(range.len());
+        // Rows the journal has finished (its markers, in order from the
+        // shard's first row): a row counts as done only if both the CSV and
+        // the journal have it.
+        let mut all = Vec::new();
+        for line in lines {
+            let Ok(r) = serde_json::from_str::<Record>(line) else {
+                break; // a torn last line
+            };
+            all.push(r);
+        }
+        let mut journal_done = 0;
+        for r in &all {
+            if r.failed.is_none() && r.flagged.is_none() && r.row == range.start + journal_done {
+                journal_done += 1;
+            }
+        }
+        let rows_done = rows_done.min(journal_done);
         let mut keep = 0;
         let mut seen = 0;
         for (i, &b) in text.iter().enumerate() {
@@ -555,21 +588,17 @@ impl Progress {
         }
         let next_row = range.start + rows_done;
         let mut summary = Summary::new(job);
-        let mut records = Vec::new();
-        for line in lines {
-            let Ok(r) = serde_json::from_str::<Record>(line) else {
-                break; // a torn last line
-            };
-            if r.row < next_row {
-                summary.absorb(&r);
-                records.push(r);
-            }
+        let records: Vec<Record> = all.into_iter().filter(|r| r.row < next_row).collect();
+        for r in &records {
+            summary.absorb(r);
         }
         let csv = AtomicFile::reopen(out, keep as u64)?;
         Progress::open(csv, out, next_row, summary, &found, &records)
     }
 
-    /// A run at `next_row` with a fresh journal of `manifest` and `records`.
+    /// A run at `next_row` with a fresh journal of `manifest` and `records`
+    /// (written beside and renamed over the old one, so a crash meanwhile
+    /// leaves the old one whole) and the sidecar's partial file.
     fn open(
         csv: AtomicFile,
         out: &Path,
@@ -578,24 +607,36 @@ impl Progress {
         manifest: &Manifest,
         records: &[Record],
     ) -> Result<Progress, TableWriteError> {
+        let sidecar = AtomicFile::create(&sidecar_path(out))?;
         let journal_path = journal_path(out);
-        let file = File::create(&journal_path).map_err(|source| TableWriteError::Io {
-            path: journal_path.clone(),
+        let io = |path: &Path, source| TableWriteError::Io {
+            path: path.to_owned(),
             source,
-        })?;
-        let mut p = Progress {
+        };
+        let mut tmp = journal_path.as_os_str().to_owned();
+        tmp.push(".tmp");
+        let tmp = PathBuf::from(tmp);
+        let json = |e: serde_json::Error| io(&tmp, std::io::Error::other(e));
+        let mut text = serde_json::to_string(manifest).map_err(json)?;
+        text.push('\n');
+        for r in records {
+            text.push_str(&serde_json::to_string(r).map_err(json)?);
+            text.push('\n');
+        }
+        std::fs::write(&tmp, text).map_err(|e| io(&tmp, e))?;
+        std::fs::rename(&tmp, &journal_path).map_err(|e| io(&journal_path, e))?;
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&journal_path)
+            .map_err(|e| io(&journal_path, e))?;
+        Ok(Progress {
             csv,
+            sidecar: Some(sidecar),
             journal: BufWriter::new(file),
             journal_path,
             next_row,
             summary,
-        };
-        p.journal_line(manifest)?;
-        for r in records {
-            p.journal_line(r)?;
-        }
-        p.flush()?;
-        Ok(p)
+        })
     }
 
     /// Stops here, leaving the partial files for [`Progress::resume`].
@@ -631,12 +672,12 @@ impl Progress {
         })
     }
 
-    /// Appends the solved row `row`.
-    fn push_row(&mut self, row: usize, cells: &[Cell]) -> Result<(), TableWriteError> {
+    /// Journals the solved row `row`: a record per failed or flagged cell,
+    /// then the row's marker (a record with neither).
+    fn journal_row(&mut self, row: usize, cells: &[Cell]) -> Result<(), TableWriteError> {
         for cell in cells {
-            self.csv.line(&cell.csv())?;
             let record = match &cell.result {
-                Err(reason) => Some(Record {
+                Err(reason) => Record {
                     row,
                     failed: Some(Failure {
                         h_d: cell.h_d,
@@ -644,10 +685,10 @@ impl Progress {
                         reason: reason.clone(),
                     }),
                     flagged: None,
-                }),
+                },
                 Ok(CellData {
                     warning: Some(w), ..
-                }) => Some(Record {
+                }) => Record {
                     row,
                     failed: None,
                     flagged: Some(Flagged {
@@ -656,32 +697,63 @@ impl Progress {
                         warning: *w,
                         message: w.to_string(),
                     }),
-                }),
-                Ok(_) => None,
+                },
+                Ok(_) => continue,
             };
-            if let Some(r) = record {
-                self.summary.absorb(&r);
-                self.journal_line(&r)?;
-            }
+            self.summary.absorb(&record);
+            self.journal_line(&record)?;
         }
-        self.next_row = row + 1;
+        self.journal_line(&Record {
+            row,
+            failed: None,
+            flagged: None,
+        })
+    }
+
+    /// Appends a chunk of solved rows starting at row `first`: journal
+    /// first (flushed), then the CSV, so that no CSV row is ever on disk
+    /// without its journal records.
+    fn push_rows(&mut self, first: usize, rows: &[Vec<Cell>]) -> Result<(), TableWriteError> {
+        for (k, cells) in rows.iter().enumerate() {
+            self.journal_row(first + k, cells)?;
+        }
+        self.journal.flush().map_err(|source| TableWriteError::Io {
+            path: self.journal_path.clone(),
+            source,
+        })?;
+        for cell in rows.iter().flatten() {
+            self.csv.line(&cell.csv())?;
+        }
+        self.csv.flush()?;
+        self.next_row = first + rows.len();
         Ok(())
     }
 
-    /// Renames the table into place, writes its sidecar, removes the journal.
-    pub fn finish(self, job: &Job<'_>, out: &Path) -> Result<Summary, TableWriteError> {
-        let mut json = AtomicFile::create(&sidecar_path(out))?;
-        let text =
-            serde_json::to_string_pretty(&Sidecar::new(job, &self.summary)).map_err(|e| {
-                TableWriteError::Io {
-                    path: sidecar_path(out),
-                    source: std::io::Error::other(e),
-                }
-            })?;
-        json.line(&text)?;
+    /// Writes the sidecar and renames it, then the table, into place, and
+    /// removes the journal. Should that fail, the partial files stay for
+    /// `--resume`.
+    pub fn finish(mut self, job: &Job<'_>, _out: &Path) -> Result<Summary, TableWriteError> {
+        let text = serde_json::to_string_pretty(&Sidecar::new(job, &self.summary)).map_err(|e| {
+            TableWriteError::Io {
+                path: self.journal_path.clone(),
+                source: std::io::Error::other(e),
+            }
+        });
+        let sidecar = self.sidecar.take();
+        let written = text.and_then(|text| match sidecar {
+            Some(mut json) => {
+                json.line(&text)?;
+                json.commit()
+            }
+            None => Ok(()),
+        });
+        if let Err(e) = written {
+            let _ = self.flush();
+            let _ = self.csv.keep_partial();
+            return Err(e);
+        }
         self.csv.commit()?;
-        json.commit()?;
-        drop(self.journal);
+        let _ = self.journal.flush();
         let _ = std::fs::remove_file(&self.journal_path);
         Ok(self.summary)
     }
@@ -694,6 +766,19 @@ fn manifest(job: &Job<'_>) -> Manifest {
         grid: serde_json::to_value(job.grid).unwrap_or(serde_json::Value::Null),
         shard: job.shard,
     }
+}
+
+/// Refuses an output path (or its sidecar's) that is a directory.
+fn not_a_directory(out: &Path) -> Result<(), TableWriteError> {
+    for p in [out.to_owned(), sidecar_path(out)] {
+        if p.is_dir() {
+            return Err(TableWriteError::Io {
+                path: p,
+                source: std::io::Error::other("it is a directory"),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// `<out>.partial`.
@@ -748,10 +833,7 @@ pub fn run(
                 .map(|&h| solve_row(job.params, h, vels, &settings))
                 .collect()
         });
-        for (k, cells) in rows.iter().enumerate() {
-            progress.push_row(first + k, cells)?;
-        }
-        progress.flush()?;
+        progress.push_rows(first, &rows)?;
         solved += rows.len();
         report((progress.next_row - range.start) * vels.len());
     }
@@ -859,12 +941,20 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<(), TableWriteError> {
                 side.display()
             ))
         })?;
-        let shard: Shard = serde_json::from_value(meta["shard"].clone()).map_err(|_| {
-            bad(format!(
-                "{} is not a share: it was not made with --shard I/N",
-                csv.display()
-            ))
-        })?;
+        // A single table without a shard is the share 1/1 (a cluster array
+        // of one).
+        let shard: Shard = match meta.get("shard") {
+            None if parts.len() == 1 => Shard::WHOLE,
+            v => v
+                .and_then(|v| serde_json::from_value(v.clone()).ok())
+                .filter(|s: &Shard| s.index >= 1 && s.index <= s.count)
+                .ok_or_else(|| {
+                    bad(format!(
+                        "{} is not a share: it was not made with --shard I/N",
+                        csv.display()
+                    ))
+                })?,
+        };
         let body = std::fs::read_to_string(csv)
             .map_err(|e| bad(format!("cannot read {}: {e}", csv.display())))?;
         shares.push((csv.clone(), meta, shard, body));
@@ -944,18 +1034,28 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<(), TableWriteError> {
             csv.line(row)?;
         }
         for (list, key) in [(&mut failed, "failed"), (&mut flagged, "flagged")] {
-            if let Some(a) = meta["summary"][key].as_array() {
-                list.extend(a.iter().cloned());
-            }
+            let a = meta
+                .get("summary")
+                .and_then(|m| m.get(key))
+                .and_then(|a| a.as_array())
+                .ok_or_else(|| {
+                    bad(format!(
+                        "the sidecar of {} has no summary.{key} list",
+                        path.display()
+                    ))
+                })?;
+            list.extend(a.iter().cloned());
         }
     }
     let mut meta = first.clone();
-    if let Some(m) = meta.as_object_mut() {
-        m.shift_remove("shard");
-    }
-    meta["summary"]["cells"] = serde_json::Value::from(nh * nv);
-    meta["summary"]["failed"] = serde_json::Value::Array(failed);
-    meta["summary"]["flagged"] = serde_json::Value::Array(flagged);
+    let Some(m) = meta.as_object_mut() else {
+        return Err(bad("the sidecar is not a JSON object".into()));
+    };
+    m.shift_remove("shard");
+    m.insert(
+        "summary".into(),
+        serde_json::json!({ "cells": nh * nv, "failed": failed, "flagged": flagged }),
+    );
     let text = serde_json::to_string_pretty(&meta).map_err(|e| bad(e.to_string()))?;
     let mut json = AtomicFile::create(&sidecar_path(out))?;
     json.line(&text)?;

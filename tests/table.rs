@@ -324,7 +324,23 @@ fn shards_merged_equal_the_whole_table() {
     let p: Vec<&str> = parts.iter().map(|p| p.to_str().unwrap()).collect();
     refuse(&[p[0], p[1]], "2 shares were given");
     refuse(&[p[0], p[1], p[1]], "share 3 is missing or given twice");
-    refuse(&[whole.to_str().unwrap()], "not a share");
+    refuse(&[p[0], whole.to_str().unwrap()], "not a share");
+    // A cluster array of one: the share 1/1 is the whole table.
+    let mut a = grid.to_vec();
+    a.extend_from_slice(&["--shard", "1/1"]);
+    let single = table(&dir, "single.csv", &a);
+    let joined = dir.join("joined.csv");
+    let o = slipsearch(&[
+        "merge",
+        single.to_str().unwrap(),
+        "--out",
+        joined.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::read(&whole).unwrap(),
+        std::fs::read(&joined).unwrap()
+    );
     let mut a = grid.to_vec();
     a.extend_from_slice(&["--shard", "3/3", "--set", "k=6000"]);
     let other = table(&dir, "other.csv", &a);
@@ -433,4 +449,73 @@ fn plots_from_the_command_line() {
         assert!(o.stdout.is_empty());
         assert!(!pdf.exists());
     }
+}
+
+/// A warning on the way (here the stroke limit, exceeded at a 5 m apex)
+/// does not stop the continuation: a coarse grid gives the cells a fine one
+/// gives.
+#[test]
+fn coarse_grids_continue_through_flagged_orbits() {
+    let dir = scratch("coarse");
+    let fine = table(&dir, "fine.csv", &["--heights", "5", "--vels", "0:1:0.1"]);
+    let coarse = table(&dir, "coarse.csv", &["--heights", "5", "--vels", "0,1"]);
+    let (hf, rf) = read_csv(&fine);
+    let (hc, rc) = read_csv(&coarse);
+    let last = |h: &[String], r: &[Vec<String>], c: &str| -> String {
+        r.last().unwrap()[col(h, c)].clone()
+    };
+    assert_eq!(last(&hc, &rc, "converged"), "true");
+    assert_eq!(last(&hc, &rc, "warning"), "stroke_exceeded");
+    let (uf, uc): (f64, f64) = (
+        last(&hf, &rf, "u_star").parse().unwrap(),
+        last(&hc, &rc, "u_star").parse().unwrap(),
+    );
+    assert!((uf - uc).abs() < 1e-8, "{uf} vs {uc}");
+}
+
+/// An output that is a directory is bad input found before any work; a
+/// resume whose journal lost its last records recomputes those rows.
+#[test]
+fn output_checks_and_a_torn_journal() {
+    let dir = scratch("torn");
+    let grid = [
+        "--heights",
+        "0.6:1.2:0.1",
+        "--vels",
+        "-4:4:2",
+        "--threads",
+        "1",
+    ];
+    let d = dir.join("isdir");
+    std::fs::create_dir(&d).unwrap();
+    let mut a = vec!["table", "--out", d.to_str().unwrap()];
+    a.extend_from_slice(&grid);
+    let o = slipsearch(&a);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(!dir.join("isdir.partial").exists() && !dir.join("isdir.csv.journal").exists());
+
+    let whole = table(&dir, "whole.csv", &grid);
+    let out = dir.join("t.csv");
+    let run = |extra: &[&str]| {
+        let mut a = vec!["table", "--out", out.to_str().unwrap()];
+        a.extend_from_slice(&grid);
+        a.extend_from_slice(extra);
+        slipsearch(&a)
+    };
+    assert_eq!(run(&["--interrupt-after", "4"]).status.code(), Some(1));
+    let journal = dir.join("t.csv.journal");
+    let text = std::fs::read_to_string(&journal).unwrap();
+    std::fs::write(&journal, &text[..text.len() - 20]).unwrap();
+    let o = run(&["--resume"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read(&whole).unwrap(), std::fs::read(&out).unwrap());
+    assert_eq!(
+        std::fs::read(whole.with_extension("json")).unwrap(),
+        std::fs::read(out.with_extension("json")).unwrap()
+    );
 }
