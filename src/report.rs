@@ -107,9 +107,11 @@ impl OrbitSummary {
             "periodic orbit for h_d = {} m, v_d = {} m/s: {status}",
             self.h_d, self.v_d
         );
+        // Eight decimals: the map's own noise in z' is ~1e-9 m at the
+        // default tolerances (a 100× tighter rtol moves z* by ~2e-9).
         let _ = writeln!(
             s,
-            "  apex height      z*  = {:.9} m   (z* − h_d = {:+.3e} m)",
+            "  apex height      z*  = {:.8} m    (z* − h_d = {:+.3e} m)",
             self.z_star, self.height_error
         );
         let _ = writeln!(
@@ -255,7 +257,7 @@ impl MapSummary {
         );
         let _ = writeln!(
             s,
-            "  next apex        z' = {:.9} m, xd' = {:.9} m/s",
+            "  next apex        z' = {:.8} m, xd' = {:.9} m/s",
             st.z_next, st.v_next
         );
         write_step(&mut s, st, params);

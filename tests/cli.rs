@@ -767,7 +767,7 @@ fn orbit_text_summary_agrees_with_json() {
     // And z* likewise.
     let z_star = json_f64(&json.stdout, "z_star");
     assert!(
-        text.stdout.contains(&format!("z*  = {z_star:.9} m")),
+        text.stdout.contains(&format!("z*  = {z_star:.8} m")),
         "text z* vs JSON z* = {z_star}:\n{}",
         text.stdout
     );
