@@ -290,10 +290,7 @@ fn touchdown_on_a_swing_dip_is_found() {
     use slipsearch::model::{Flight, LegSwing, N};
     // Without thrust the flight is a polynomial and the step control takes
     // steps as long as the 20 ms bound, longer than the dip.
-    let mut p = Params::pogox();
-    p.theta_n = 0.3;
-    p.f_min = 0.0;
-    p.f_max = 0.0;
+    let p = swing_through_vertical();
     let (z0, u, h_d) = (0.346, -0.3, 0.346);
     let leg = LegSwing::descent(&p, z0, 0.0, u, 0.0);
     let flight = Flight::new(&p, Phase::Descent, leg, h_d, 0.0);
@@ -380,10 +377,7 @@ fn spurious_orbit_is_flagged() {
 #[test]
 fn glancing_touchdown_matches_closed_form() {
     use slipsearch::model::LegSwing;
-    let mut p = Params::pogox();
-    p.theta_n = 0.3;
-    p.f_min = 0.0;
-    p.f_max = 0.0;
+    let p = swing_through_vertical();
     let (z0, u) = (0.35326, -0.3);
     let leg = LegSwing::descent(&p, z0, 0.0, u, 0.0);
     let guard = |t: f64| z0 - 0.5 * p.g * t * t - p.l0 * leg.angle(t).cos();
@@ -491,4 +485,14 @@ fn foot_in_the_ground_at_apex_is_refused() {
         matches!(e, MapError::ApexBelowTouchdown { z_td, .. } if z_td == 0.35),
         "{e:?}"
     );
+}
+
+/// No thrust (a ballistic flight) and a neutral angle 0.3 rad ahead, so a
+/// touchdown command behind swings the foot through its lowest point.
+fn swing_through_vertical() -> Params {
+    let mut p = Params::pogox();
+    p.theta_n = 0.3;
+    p.f_min = 0.0;
+    p.f_max = 0.0;
+    p
 }
