@@ -48,6 +48,7 @@
 //! grid line uses only the cells it lies on, and on a node the result is the
 //! node's value bit for bit.
 
+pub use crate::controller::gains::{Gains, Lookup, LookupError};
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
@@ -212,36 +213,6 @@ pub enum TableError {
     },
 }
 
-/// Why a look-up gave no gains.
-#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
-pub enum LookupError {
-    /// The query is NaN or infinite.
-    #[error("gain-table query (h = {h:?} m, v = {v:?} m/s) is not finite")]
-    NotFinite { h: f64, v: f64 },
-    /// A cell the interpolation needs (non-zero weight) has no orbit.
-    #[error(
-        "gain-table cell ({i}, {j}) at h_d = {h_d:?} m, v_d = {v_d:?} m/s has no converged orbit \
-         (needed for the query h = {h:?} m, v = {v:?} m/s)"
-    )]
-    FailedCell {
-        /// Height index of the cell.
-        i: usize,
-        /// Velocity index of the cell.
-        j: usize,
-        /// Height of the cell (m).
-        h_d: f64,
-        /// Velocity of the cell (m/s).
-        v_d: f64,
-        /// The (clamped) query height (m).
-        h: f64,
-        /// The (clamped) query velocity (m/s).
-        v: f64,
-    },
-    /// The interpolated gains overflowed (cell values near `f64::MAX`).
-    #[error("gain-table interpolation at h = {h:?} m, v = {v:?} m/s overflowed")]
-    Overflow { h: f64, v: f64 },
-}
-
 /// One regular axis of the grid.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Axis {
@@ -251,29 +222,6 @@ pub struct Axis {
     pub step: f64,
     /// Number of nodes, at least 1.
     pub count: usize,
-}
-
-/// The result of a look-up.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Lookup {
-    /// Touchdown angle of the orbit `u*` (rad).
-    pub u_star: f64,
-    /// Deadbeat gain `K = −A/B` (rad/(m/s)).
-    pub k: f64,
-    /// `A = ∂xd'/∂xd` (-).
-    pub a: f64,
-    /// `B = ∂xd'/∂u` (m/s/rad).
-    pub b: f64,
-    /// The height used, after clamping (m).
-    pub h: f64,
-    /// The velocity used, after clamping (m/s).
-    pub v: f64,
-    /// The query was outside the grid on either axis: `clamped_h || clamped_v`.
-    pub clamped: bool,
-    /// The height was outside `[h_0, h_last]` and was clamped.
-    pub clamped_h: bool,
-    /// The velocity was outside `[v_0, v_last]` and was clamped.
-    pub clamped_v: bool,
 }
 
 /// A validated gain table on a regular `(h_d, v_d)` grid.
@@ -518,101 +466,27 @@ impl GainTable {
         &self.b
     }
 
+    /// The table as the controller borrows it.
+    pub fn gains(&self) -> Gains<'_> {
+        Gains::from_validated(
+            &self.heights,
+            &self.vels,
+            self.dh,
+            self.dv,
+            &self.converged,
+            &self.u_star,
+            &self.k,
+            &self.a,
+            &self.b,
+        )
+    }
+
     /// Bilinear look-up of `(u*, K, A, B)` at height `h` (m) and velocity
-    /// `v` (m/s), clamped to the grid. Allocates nothing.
+    /// `v` (m/s), clamped to the grid ([`Gains::lookup`]). Allocates
+    /// nothing.
     pub fn lookup(&self, h: f64, v: f64) -> Result<Lookup, LookupError> {
-        if !h.is_finite() || !v.is_finite() {
-            return Err(LookupError::NotFinite { h, v });
-        }
-        let (hc, clamped_h) = clamp(h, &self.heights);
-        let (vc, clamped_v) = clamp(v, &self.vels);
-        let (i0, i1, s) = locate(hc, &self.heights, self.dh);
-        let (j0, j1, t) = locate(vc, &self.vels, self.dv);
-        // A corner is used when `lerp` reads it: the near node unless the
-        // fraction is exactly 1, the far node unless it is exactly 0.
-        let corners = [
-            (i0, j0, s != 1.0 && t != 1.0),
-            (i0, j1, s != 1.0 && t != 0.0),
-            (i1, j0, s != 0.0 && t != 1.0),
-            (i1, j1, s != 0.0 && t != 0.0),
-        ];
-        for (i, j, used) in corners {
-            if used && !self.converged[self.index(i, j)] {
-                return Err(LookupError::FailedCell {
-                    i,
-                    j,
-                    h_d: self.heights[i],
-                    v_d: self.vels[j],
-                    h: hc,
-                    v: vc,
-                });
-            }
-        }
-        let at = |f: &[f64]| {
-            let row = |i: usize| lerp(f[self.index(i, j0)], f[self.index(i, j1)], t);
-            lerp(row(i0), row(i1), s)
-        };
-        let out = Lookup {
-            u_star: at(&self.u_star),
-            k: at(&self.k),
-            a: at(&self.a),
-            b: at(&self.b),
-            h: hc,
-            v: vc,
-            clamped: clamped_h || clamped_v,
-            clamped_h,
-            clamped_v,
-        };
-        if [out.u_star, out.k, out.a, out.b]
-            .iter()
-            .all(|x| x.is_finite())
-        {
-            Ok(out)
-        } else {
-            Err(LookupError::Overflow { h: hc, v: vc })
-        }
+        self.gains().lookup(h, v)
     }
-}
-
-/// `(1−t) a + t b`, using only `a` at `t = 0` and only `b` at `t = 1` (so
-/// a failed neighbour of zero weight is never read, and nodes are exact).
-fn lerp(a: f64, b: f64, t: f64) -> f64 {
-    if t == 0.0 {
-        a
-    } else if t == 1.0 {
-        b
-    } else {
-        (1.0 - t) * a + t * b
-    }
-}
-
-/// Clamps `x` to `[nodes[0], nodes[last]]`; whether it had to.
-fn clamp(x: f64, nodes: &[f64]) -> (f64, bool) {
-    let (lo, hi) = (nodes[0], nodes[nodes.len() - 1]);
-    let c = x.max(lo).min(hi);
-    (c, c != x)
-}
-
-/// The cell `[nodes[i0], nodes[i1]]` holding `x` (already clamped) and the
-/// fraction of the way across it. A single node gives `(0, 0, 0)`.
-fn locate(x: f64, nodes: &[f64], step: f64) -> (usize, usize, f64) {
-    let n = nodes.len();
-    if n < 2 {
-        return (0, 0, 0.0);
-    }
-    // The regular step gives the cell up to rounding; then step to the
-    // nodes' actual values (a few iterations at most).
-    let guess = ((x - nodes[0]) / step).floor();
-    // `as` saturates (and maps NaN to 0).
-    let mut i = (guess.max(0.0) as usize).min(n - 2);
-    while i > 0 && x < nodes[i] {
-        i -= 1;
-    }
-    while i < n - 2 && x >= nodes[i + 1] {
-        i += 1;
-    }
-    let t = ((x - nodes[i]) / (nodes[i + 1] - nodes[i])).clamp(0.0, 1.0);
-    (i, i + 1, t)
 }
 
 /// Checks an axis is strictly increasing and regular; its step and the

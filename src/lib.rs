@@ -50,6 +50,7 @@
 //! ```
 
 pub mod canonical;
+pub mod controller;
 pub mod export;
 pub mod gaintable;
 pub mod grid;

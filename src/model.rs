@@ -18,7 +18,7 @@
 
 use crate::integrate::{Direction, EventSpec, State, System, MAX_EVENTS};
 use crate::params::Params;
-use crate::swing::{self, Bezier, Swing};
+use crate::swing::Swing;
 use crate::thrust::EnergyShaping;
 
 /// Size of the planar state, quadratures included.
@@ -46,81 +46,17 @@ pub mod ix {
     pub const DAMPER_WORK: usize = 6;
 }
 
-/// The phases of one hop.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Phase {
-    /// Flight from apex to touchdown.
-    Descent,
-    /// Foot on the ground.
-    Stance,
-    /// Flight from liftoff to apex.
-    Ascent,
-}
+pub use crate::controller::Phase;
+pub use crate::swing::LegSwing;
 
-impl Phase {
-    /// Lower-case name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Phase::Descent => "descent",
-            Phase::Stance => "stance",
-            Phase::Ascent => "ascent",
-        }
+impl serde::Serialize for Phase {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
     }
 }
 
-impl core::fmt::Display for Phase {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// The leg angle over one flight phase (the leg is massless, so the
-/// commanded angle is the angle):
-///
-/// ```text
-/// θ(t) = from + (to − from) B((t − t0)/duration)
-/// ```
-///
-/// A held leg is `from = to`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LegSwing {
-    /// Angle at `t0` (rad).
-    from: f64,
-    /// Angle at and after `t0 + duration` (rad).
-    to: f64,
-    /// `sin to`, `cos to`, kept for the held part.
-    sin_cos_to: (f64, f64),
-    /// Start time (s).
-    t0: f64,
-    /// Swing duration (s) (> 0).
-    duration: f64,
-    /// `1/duration` (1/s).
-    rate: f64,
-    /// Swing polynomial.
-    bezier: Bezier,
-}
-
+/// The swings of the continuous model (MODEL.md §3).
 impl LegSwing {
-    /// A swing from `from` to `to` (rad) starting at `t0` (s) and lasting
-    /// `duration` (s) along `bezier`.
-    pub fn new(from: f64, to: f64, t0: f64, duration: f64, bezier: Bezier) -> LegSwing {
-        LegSwing {
-            from,
-            to,
-            sin_cos_to: swing::sin_cos(to),
-            t0,
-            duration,
-            rate: 1.0 / duration,
-            bezier,
-        }
-    }
-
-    /// A leg held at `angle`.
-    pub fn hold(angle: f64) -> LegSwing {
-        LegSwing::new(angle, angle, 0.0, 1.0, Bezier::CUBIC)
-    }
-
     /// The ascent swing from the liftoff angle `theta_lo` (rad) at `t_lo`
     /// (s) with vertical liftoff velocity `zd_lo` (m/s) (MODEL.md §3).
     pub fn ascent(params: &Params, theta_lo: f64, t_lo: f64, zd_lo: f64) -> LegSwing {
@@ -152,41 +88,6 @@ impl LegSwing {
                 )
             }
         }
-    }
-
-    /// The leg angle at time `t` (rad).
-    #[inline]
-    pub fn angle(&self, t: f64) -> f64 {
-        if self.from == self.to {
-            return self.to;
-        }
-        self.from + (self.to - self.from) * self.bezier.eval((t - self.t0) * self.rate)
-    }
-
-    /// `(sin θ(t), cos θ(t))`, without trigonometry once the leg holds.
-    #[inline]
-    pub fn sin_cos(&self, t: f64) -> (f64, f64) {
-        if self.from == self.to || t >= self.t0 + self.duration {
-            return self.sin_cos_to;
-        }
-        swing::sin_cos(self.angle(t))
-    }
-
-    /// Bounds on the leg's angular rate (rad/s) and acceleration (rad/s²)
-    /// over the swing, from the Bézier derivative bounds.
-    pub fn rate_bounds(&self) -> (f64, f64) {
-        if self.from == self.to {
-            return (0.0, 0.0);
-        }
-        let span = (self.to - self.from).abs();
-        let (d1, d2) = self.bezier.derivative_bounds();
-        (span * d1 * self.rate, span * d2 * self.rate * self.rate)
-    }
-
-    /// The time the swing ends (s), where the right-hand side is not smooth;
-    /// `None` for a held leg.
-    pub fn end(&self) -> Option<f64> {
-        (self.from != self.to).then_some(self.t0 + self.duration)
     }
 }
 

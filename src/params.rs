@@ -96,6 +96,29 @@ impl Params {
         self.f_max / (self.m * self.g)
     }
 
+    /// The embedded controller's constants for this model: planar, 200 Hz,
+    /// `u_max = 0.35` rad, yaw 0 (change the fields for other choices).
+    pub fn controller(&self) -> crate::controller::Config {
+        crate::controller::Config {
+            m: self.m,
+            g: self.g,
+            l0: self.l0,
+            f_min: self.f_min,
+            f_max: self.f_max,
+            gamma: self.gamma,
+            p: self.p,
+            theta_n: self.theta_n,
+            c_up: self.c_up,
+            c_down: self.c_down,
+            bezier: self.bezier,
+            swing: self.swing,
+            u_max: crate::controller::Config::U_MAX,
+            rate_hz: crate::controller::Config::RATE_HZ,
+            yaw: 0.0,
+            lateral: false,
+        }
+    }
+
     /// Stance half-period of the undamped spring `T_s = π sqrt(m/k)` (s).
     pub fn stance_time(&self) -> f64 {
         core::f64::consts::PI * (self.m / self.k).sqrt()

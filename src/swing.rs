@@ -12,12 +12,13 @@
 //!
 //! In [`Swing::Hold`] mode (the canonical SLIP) the leg holds the touchdown
 //! angle all through descent and the liftoff angle all through ascent.
-
-use serde::{Deserialize, Serialize};
+//!
+//! Only `core` and `libm` are used here: the embedded
+//! [`controller`](crate::controller) shares this module, and a test compiles
+//! it as `#![no_std]`.
 
 /// How the leg moves in flight.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Swing {
     /// Bézier swing from the liftoff angle to `θn` (ascent) and from `θn` to
     /// the touchdown command `u` (descent).
@@ -148,7 +149,7 @@ fn binomial(n: usize, k: usize) -> f64 {
 /// `(sin θ, cos θ)` for a leg angle, without a call into the platform's
 /// libm: Taylor polynomials on `|θ| ≤ π/4` (truncation below 7e-17
 /// relative), the co-angle `π/2 − |θ|` (Cody–Waite split of π/2) on
-/// `π/4 < |θ| ≤ π/2`, and `core`'s functions beyond. Within 2 ulp of the
+/// `π/4 < |θ| ≤ π/2`, and `libm`'s functions beyond. Within 2 ulp of the
 /// correctly rounded values (tested against `f64::sin_cos`), deterministic
 /// on every platform, `core` only (usable by the embedded controller).
 #[inline]
@@ -166,7 +167,7 @@ pub fn sin_cos(theta: f64) -> (f64, f64) {
         let r = (PIO2_HI - a) + PIO2_LO;
         return (cos_poly(r).copysign(theta), sin_poly(r));
     }
-    (theta.sin(), theta.cos())
+    (libm::sin(theta), libm::cos(theta))
 }
 
 /// `sin x` for `|x| ≤ π/4`: Taylor to `x¹⁵`.
@@ -204,6 +205,88 @@ fn cos_poly(x: f64) -> f64 {
     let w = 1.0 - hz;
     // Recover the rounding of 1 − z/2 (as fdlibm's __kernel_cos does).
     w + (((1.0 - w) - hz) + z * z * p)
+}
+
+/// The leg angle over one flight phase (the leg is massless, so the
+/// commanded angle is the angle):
+///
+/// ```text
+/// θ(t) = from + (to − from) B((t − t0)/duration)
+/// ```
+///
+/// A held leg is `from = to`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LegSwing {
+    /// Angle at `t0` (rad).
+    from: f64,
+    /// Angle at and after `t0 + duration` (rad).
+    to: f64,
+    /// `sin to`, `cos to`, kept for the held part.
+    sin_cos_to: (f64, f64),
+    /// Start time (s).
+    t0: f64,
+    /// Swing duration (s) (> 0).
+    duration: f64,
+    /// `1/duration` (1/s).
+    rate: f64,
+    /// Swing polynomial.
+    bezier: Bezier,
+}
+
+impl LegSwing {
+    /// A swing from `from` to `to` (rad) starting at `t0` (s) and lasting
+    /// `duration` (s) along `bezier`.
+    pub fn new(from: f64, to: f64, t0: f64, duration: f64, bezier: Bezier) -> LegSwing {
+        LegSwing {
+            from,
+            to,
+            sin_cos_to: sin_cos(to),
+            t0,
+            duration,
+            rate: 1.0 / duration,
+            bezier,
+        }
+    }
+
+    /// A leg held at `angle`.
+    pub fn hold(angle: f64) -> LegSwing {
+        LegSwing::new(angle, angle, 0.0, 1.0, Bezier::CUBIC)
+    }
+
+    /// The leg angle at time `t` (rad).
+    #[inline]
+    pub fn angle(&self, t: f64) -> f64 {
+        if self.from == self.to {
+            return self.to;
+        }
+        self.from + (self.to - self.from) * self.bezier.eval((t - self.t0) * self.rate)
+    }
+
+    /// `(sin θ(t), cos θ(t))`, without trigonometry once the leg holds.
+    #[inline]
+    pub fn sin_cos(&self, t: f64) -> (f64, f64) {
+        if self.from == self.to || t >= self.t0 + self.duration {
+            return self.sin_cos_to;
+        }
+        sin_cos(self.angle(t))
+    }
+
+    /// Bounds on the leg's angular rate (rad/s) and acceleration (rad/s²)
+    /// over the swing, from the Bézier derivative bounds.
+    pub fn rate_bounds(&self) -> (f64, f64) {
+        if self.from == self.to {
+            return (0.0, 0.0);
+        }
+        let span = (self.to - self.from).abs();
+        let (d1, d2) = self.bezier.derivative_bounds();
+        (span * d1 * self.rate, span * d2 * self.rate * self.rate)
+    }
+
+    /// The time the swing ends (s), where the right-hand side is not smooth;
+    /// `None` for a held leg.
+    pub fn end(&self) -> Option<f64> {
+        (self.from != self.to).then_some(self.t0 + self.duration)
+    }
 }
 
 #[cfg(test)]
@@ -271,8 +354,8 @@ mod tests {
             );
         }
         assert!(worst <= 2.0, "{worst}");
-        // Beyond ±π/2 the platform's functions are used.
-        assert_eq!(sin_cos(2.0), 2f64.sin_cos());
+        // Beyond ±π/2 libm's functions are used.
+        assert_eq!(sin_cos(2.0), (libm::sin(2.0), libm::cos(2.0)));
     }
 
     #[test]

@@ -1,0 +1,672 @@
+//! The embedded hopping controller the robot runs (MODEL.md §8–9).
+//!
+//! Written like firmware: `core` and `libm` only, no heap, no I/O and no
+//! panics in [`Controller::tick`]. Every type is fixed-size and `Copy`; the
+//! gain table is borrowed ([`Gains`]), either from a
+//! [`GainTable`](crate::gaintable::GainTable) loaded at start-up or from the
+//! constants `slipsearch export --rust` writes. The lints below and a test
+//! that compiles this module (with [`swing`](crate::swing) and
+//! [`thrust`](crate::thrust)) as a `#![no_std]` crate enforce it.
+//!
+//! Each tick, at [`Config::rate_hz`] (200 Hz by default):
+//!
+//! ```text
+//! phase machine   stance on contact; ascent after liftoff; descent after the apex
+//!                 (zd falls through 0 between ticks)
+//! at the apex     (u*, K) = bilinear look-up at (h_d − z_g, v_d)   z_g: last foothold
+//!                 u = clamp(u* + K (xd_apex − v_d), ±u_max)        per plane (x, and y in 3-D)
+//! flight          swing of MODEL.md §3 towards u (descent) or θn (ascent)
+//!                 F_t = CLF-QP of MODEL.md §4 with F_ref = F_pre (the previous command)
+//! stance          F_t = F_min, leg angle from the estimated foothold
+//! attitude        roll = θy, pitch = asin(sin θx / cos θy), yaw held (PX4: FRD/NED, ZYX)
+//! ```
+//!
+//! Choices MODEL.md leaves open, made here:
+//!
+//! * Events fall between ticks. The controller assumes each happened half a
+//!   tick before it saw it (touchdown, liftoff); the apex time is
+//!   extrapolated from the vertical velocity (`τ = −zd/g_e` before the tick,
+//!   at most one tick) and the apex height from the ballistic estimate
+//!   `z + zd²/(2 g_e)`.
+//! * The foothold is estimated at the first contact tick as the rest-length
+//!   leg's foot half a tick back: `p_f = p − v dt/2 + l0 n(θ)`. Its height
+//!   is `z_g`, the ground the next hop's look-up and swing refer to (the
+//!   look-up error this leaves is at most `|zd| dt/2`, under 1 cm).
+//! * Swings start from the angle last commanded (not from `θn` or from a
+//!   measured liftoff angle), so the command is continuous; in the nominal
+//!   hop these are the same angles.
+//! * The lateral plane uses the same table as the sagittal one (the paper's
+//!   decoupled S2S control), with neutral angle 0. This is exact when
+//!   `θn = 0` (the `pogox` preset); in 3-D the descent swing's touchdown
+//!   height is `z_g + l0 sqrt(1 − sin²u_x − sin²u_y)`.
+//! * A look-up that fails (a failed cell, a non-finite query) falls back to
+//!   the last look-up that succeeded in that plane, or to `(θn, K = 0)`
+//!   (lateral: `(0, 0)`), and is flagged.
+//! * A measurement or target that is not finite is not used: the tick holds
+//!   the last command (thrust within bounds, finite angles) and flags it.
+
+#![deny(
+    clippy::std_instead_of_core,
+    clippy::std_instead_of_alloc,
+    clippy::alloc_instead_of_core,
+    clippy::indexing_slicing,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::unreachable,
+    clippy::todo
+)]
+
+pub mod gains;
+
+pub use gains::{Gains, GainsError, Lookup, LookupError};
+
+use crate::swing::{self, Bezier, LegSwing, Swing};
+use crate::thrust::EnergyShaping;
+
+/// The phases of one hop.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// Flight from apex to touchdown.
+    Descent,
+    /// Foot on the ground.
+    Stance,
+    /// Flight from liftoff to apex.
+    Ascent,
+}
+
+impl Phase {
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Descent => "descent",
+            Phase::Stance => "stance",
+            Phase::Ascent => "ascent",
+        }
+    }
+}
+
+impl core::fmt::Display for Phase {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The controller's constants: the model's (MODEL.md §2) and its own.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Config {
+    /// Mass `m` (kg).
+    pub m: f64,
+    /// Gravity `g` (m/s²).
+    pub g: f64,
+    /// Leg rest length `l0` (m).
+    pub l0: f64,
+    /// Minimum total thrust `F_min` (N).
+    pub f_min: f64,
+    /// Maximum total thrust `F_max` (N).
+    pub f_max: f64,
+    /// CLF convergence rate `γ` (1/s).
+    pub gamma: f64,
+    /// CLF-QP smoothing weight `p` (J²·s⁻²·N⁻²); `0` is the paper's
+    /// hardware closed form.
+    pub p: f64,
+    /// Neutral leg angle at apex `θn` (rad), sagittal plane.
+    pub theta_n: f64,
+    /// Ascent swing fraction `c_up` (-).
+    pub c_up: f64,
+    /// Descent swing fraction `c_down` (-).
+    pub c_down: f64,
+    /// Swing polynomial.
+    pub bezier: Bezier,
+    /// Swing mode.
+    pub swing: Swing,
+    /// Touchdown-angle saturation `u_max` (rad), per plane.
+    pub u_max: f64,
+    /// Tick rate (Hz).
+    pub rate_hz: f64,
+    /// Yaw held (rad), passed through to the attitude command.
+    pub yaw: f64,
+    /// Whether the lateral plane is controlled (3-D); planar otherwise
+    /// (`θy = 0`, no lateral look-up).
+    pub lateral: bool,
+}
+
+impl Config {
+    /// Default touchdown-angle saturation (rad).
+    pub const U_MAX: f64 = 0.35;
+    /// Default tick rate (Hz).
+    pub const RATE_HZ: f64 = 200.0;
+
+    /// Checks the values a tick relies on.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let rules: [(&'static str, f64, bool, &'static str); 14] = [
+            ("m", self.m, self.m > 0.0, "> 0"),
+            ("g", self.g, self.g > 0.0, "> 0"),
+            ("l0", self.l0, self.l0 > 0.0, "> 0"),
+            ("f_min", self.f_min, self.f_min >= 0.0, ">= 0"),
+            (
+                "f_min",
+                self.f_min,
+                self.f_min < self.m * self.g,
+                "< m g (equivalent gravity > 0)",
+            ),
+            ("f_max", self.f_max, self.f_max >= self.f_min, ">= f_min"),
+            ("gamma", self.gamma, self.gamma > 0.0, "> 0"),
+            ("p", self.p, self.p >= 0.0, ">= 0"),
+            (
+                "theta_n",
+                self.theta_n,
+                self.theta_n.abs() < core::f64::consts::FRAC_PI_4,
+                "in (-pi/4, pi/4)",
+            ),
+            (
+                "c_up",
+                self.c_up,
+                self.c_up > 0.0 && self.c_up <= 1.0,
+                "in (0, 1]",
+            ),
+            (
+                "c_down",
+                self.c_down,
+                self.c_down > 0.0 && self.c_down <= 1.0,
+                "in (0, 1]",
+            ),
+            (
+                "u_max",
+                self.u_max,
+                self.u_max > 0.0 && self.u_max < core::f64::consts::FRAC_PI_4,
+                "in (0, pi/4) (so that both planes together keep the foot below the mass)",
+            ),
+            ("rate_hz", self.rate_hz, self.rate_hz > 0.0, "> 0"),
+            ("yaw", self.yaw, true, "finite"),
+        ];
+        for (field, value, ok, rule) in rules {
+            // A NaN fails every comparison; infinities are refused too.
+            if !(ok && value.is_finite()) {
+                return Err(ConfigError { field, value, rule });
+            }
+        }
+        Ok(())
+    }
+
+    /// Equivalent gravity `g_e = g − F_min/m` (m/s²).
+    pub fn g_e(&self) -> f64 {
+        self.g - self.f_min / self.m
+    }
+
+    /// Tick period `1/rate_hz` (s).
+    pub fn dt(&self) -> f64 {
+        1.0 / self.rate_hz
+    }
+}
+
+/// A controller constant that breaks its rule.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConfigError {
+    /// The constant (as the parameter key).
+    pub field: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// The rule it breaks.
+    pub rule: &'static str,
+}
+
+impl core::fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "controller: {} = {:?} is invalid: must be {}",
+            self.field, self.value, self.rule
+        )
+    }
+}
+
+impl core::error::Error for ConfigError {}
+
+/// The desired motion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Target {
+    /// Desired apex height `h_d` above the world's zero (m).
+    pub h_d: f64,
+    /// Desired forward velocity `v_x` (m/s).
+    pub v_x: f64,
+    /// Desired lateral velocity `v_y` (m/s); ignored when planar.
+    pub v_y: f64,
+}
+
+/// One tick's input: the state estimate (world frame: x forward, y left,
+/// z up), the contact flag and the target.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measurement {
+    /// Position of the mass `(x, y, z)` (m).
+    pub position: [f64; 3],
+    /// Velocity of the mass `(xd, yd, zd)` (m/s).
+    pub velocity: [f64; 3],
+    /// Whether the foot is on the ground.
+    pub contact: bool,
+    /// The desired motion.
+    pub target: Target,
+}
+
+impl Measurement {
+    fn is_finite(&self) -> bool {
+        self.position.iter().all(|x| x.is_finite())
+            && self.velocity.iter().all(|x| x.is_finite())
+            && self.target.h_d.is_finite()
+            && self.target.v_x.is_finite()
+            && self.target.v_y.is_finite()
+    }
+}
+
+/// What went off-nominal; all false in nominal hopping.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Flags {
+    /// This tick's measurement or target was not finite; the last command
+    /// was held.
+    pub invalid_measurement: bool,
+    /// The last apex look-up was clamped to the table's range.
+    pub table_clamped: bool,
+    /// The last apex look-up failed and fell back (see the module docs).
+    pub table_failed: bool,
+    /// The last touchdown command was saturated at `±u_max`.
+    pub saturated: bool,
+}
+
+impl Flags {
+    /// Whether any flag is set.
+    pub fn any(&self) -> bool {
+        self.invalid_measurement || self.table_clamped || self.table_failed || self.saturated
+    }
+}
+
+/// One tick's output: the paper's four commands `[F_t, roll, pitch, yaw]`
+/// and what produced them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command {
+    /// Total thrust `F_t` (N), in `[F_min, F_max]`.
+    pub thrust: f64,
+    /// Roll (rad), PX4 convention (FRD body, NED world, ZYX Euler).
+    pub roll: f64,
+    /// Pitch (rad), PX4 convention.
+    pub pitch: f64,
+    /// Yaw (rad), held.
+    pub yaw: f64,
+    /// The leg angles `(θx, θy)` (rad) the attitude realises (foot toward
+    /// +x, +y positive).
+    pub leg: [f64; 2],
+    /// The phase this tick ran in.
+    pub phase: Phase,
+    /// This tick's flags and those of the hop's apex decision.
+    pub flags: Flags,
+}
+
+/// What the controller decided at the last apex.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ApexDecision {
+    /// Estimated apex time (s, controller clock).
+    pub t: f64,
+    /// Estimated apex height (m, world).
+    pub z: f64,
+    /// Apex velocity `(xd, yd)` (m/s).
+    pub velocity: [f64; 2],
+    /// Foothold height `z_g` the look-up referred to (m).
+    pub z_g: f64,
+    /// The target at the apex.
+    pub target: Target,
+    /// Touchdown command `(u_x, u_y)` (rad), after saturation.
+    pub u: [f64; 2],
+    /// The look-ups `(sagittal, lateral)`; `None` where it failed (the
+    /// lateral one also when planar).
+    pub lookup: [Option<Lookup>; 2],
+    /// Flags of the decision.
+    pub flags: Flags,
+}
+
+/// The controller's state between ticks.
+#[derive(Clone, Copy, Debug)]
+pub struct Controller<'a> {
+    config: Config,
+    gains: Gains<'a>,
+    dt: f64,
+    g_e: f64,
+    /// Ticks run so far.
+    ticks: u64,
+    /// `None` before the first valid measurement.
+    phase: Option<Phase>,
+    /// The flight swings `(θx, θy)`.
+    swing: [LegSwing; 2],
+    /// Estimated foothold `(x, y, z)` (m) while in stance.
+    foot: [f64; 3],
+    /// Height of the last foothold (m).
+    z_g: f64,
+    /// Last command.
+    last: Command,
+    /// Last apex decision.
+    apex: Option<ApexDecision>,
+    /// Last successful look-up per plane.
+    fallback: [Option<Lookup>; 2],
+}
+
+impl<'a> Controller<'a> {
+    /// A controller with constants `config` reading `gains`, standing on
+    /// ground at height `z_g` (m), holding `F_min` and the neutral leg
+    /// until its first valid measurement.
+    pub fn new(config: Config, gains: Gains<'a>, z_g: f64) -> Result<Controller<'a>, ConfigError> {
+        config.validate()?;
+        if !z_g.is_finite() {
+            return Err(ConfigError {
+                field: "z_g",
+                value: z_g,
+                rule: "finite",
+            });
+        }
+        let leg = [config.theta_n, 0.0];
+        let mut last = Command {
+            thrust: config.f_min,
+            roll: 0.0,
+            pitch: 0.0,
+            yaw: config.yaw,
+            leg,
+            phase: Phase::Descent,
+            flags: Flags::default(),
+        };
+        (last.roll, last.pitch) = attitude(leg);
+        Ok(Controller {
+            config,
+            gains,
+            dt: config.dt(),
+            g_e: config.g_e(),
+            ticks: 0,
+            phase: None,
+            swing: [LegSwing::hold(leg[0]), LegSwing::hold(leg[1])],
+            foot: [0.0, 0.0, z_g],
+            z_g,
+            last,
+            apex: None,
+            fallback: [None, None],
+        })
+    }
+
+    /// The constants.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// The phase, `None` before the first valid measurement.
+    pub fn phase(&self) -> Option<Phase> {
+        self.phase
+    }
+
+    /// The controller clock (s): ticks run so far times the period.
+    pub fn time(&self) -> f64 {
+        self.ticks as f64 * self.dt
+    }
+
+    /// Height of the last foothold `z_g` (m).
+    pub fn foothold(&self) -> f64 {
+        self.z_g
+    }
+
+    /// The last apex decision.
+    pub fn apex(&self) -> Option<&ApexDecision> {
+        self.apex.as_ref()
+    }
+
+    /// The last command.
+    pub fn last_command(&self) -> &Command {
+        &self.last
+    }
+
+    /// One tick: the command for the coming period.
+    pub fn tick(&mut self, m: &Measurement) -> Command {
+        let t = self.time();
+        self.ticks = self.ticks.saturating_add(1);
+        if !m.is_finite() {
+            let mut held = self.last;
+            held.flags.invalid_measurement = true;
+            return held;
+        }
+        let vz = m.velocity[2];
+        match (self.phase, m.contact) {
+            (Some(Phase::Stance), true) => {}
+            (_, true) => self.touchdown(m),
+            (Some(Phase::Stance), false) => self.liftoff(t, m),
+            (Some(Phase::Ascent), false) | (None, false) if vz <= 0.0 => self.decide_at_apex(t, m),
+            (None, false) => self.start_ascent(t, vz),
+            (Some(_), false) => {}
+        }
+        let phase = self.phase.unwrap_or(Phase::Descent);
+        let (leg, thrust) = match phase {
+            Phase::Stance => (self.stance_leg(m), self.config.f_min),
+            Phase::Ascent | Phase::Descent => {
+                let leg = [self.swing[0].angle(t), self.swing[1].angle(t)];
+                (leg, self.flight_thrust(m, leg))
+            }
+        };
+        let (roll, pitch) = attitude(leg);
+        let hop = self.apex.map(|a| a.flags).unwrap_or_default();
+        self.last = Command {
+            thrust,
+            roll,
+            pitch,
+            yaw: self.config.yaw,
+            leg,
+            phase,
+            flags: hop,
+        };
+        self.last
+    }
+
+    /// First contact tick: estimate the foothold, enter stance.
+    fn touchdown(&mut self, m: &Measurement) {
+        let n = foot_direction(self.last.leg);
+        let half = 0.5 * self.dt;
+        for (i, foot) in self.foot.iter_mut().enumerate() {
+            let (p, v, n) = (
+                m.position.get(i).copied().unwrap_or(0.0),
+                m.velocity.get(i).copied().unwrap_or(0.0),
+                n.get(i).copied().unwrap_or(0.0),
+            );
+            *foot = p - v * half + self.config.l0 * n;
+        }
+        self.z_g = self.foot[2];
+        self.phase = Some(Phase::Stance);
+    }
+
+    /// First flight tick after stance: the ascent swing from the last
+    /// commanded angle, half a tick back, with `T_up = c_up zd/g_e`.
+    fn liftoff(&mut self, t: f64, m: &Measurement) {
+        let t_lo = t - 0.5 * self.dt;
+        let duration = self.config.c_up * m.velocity[2] / self.g_e;
+        self.start_swing(
+            self.last.leg,
+            [self.config.theta_n, 0.0],
+            t_lo,
+            duration,
+            self.last.leg,
+        );
+        self.phase = Some(Phase::Ascent);
+    }
+
+    /// A start in rising flight.
+    fn start_ascent(&mut self, t: f64, vz: f64) {
+        self.start_swing(
+            self.last.leg,
+            [self.config.theta_n, 0.0],
+            t,
+            self.config.c_up * vz / self.g_e,
+            self.last.leg,
+        );
+        self.phase = Some(Phase::Ascent);
+    }
+
+    /// Swings in both planes from `from` to `to` (rad) starting at `t0`
+    /// (s), lasting `duration` (s, at least one tick; a NaN counts as
+    /// short); in `hold` mode the legs hold `held` instead.
+    fn start_swing(
+        &mut self,
+        from: [f64; 2],
+        to: [f64; 2],
+        t0: f64,
+        duration: f64,
+        held: [f64; 2],
+    ) {
+        let duration = if duration >= self.dt {
+            duration
+        } else {
+            self.dt
+        };
+        let planes = self.swing.iter_mut().zip(from).zip(to).zip(held);
+        for (((swing, from), to), held) in planes {
+            *swing = match self.config.swing {
+                Swing::Bezier => LegSwing::new(from, to, t0, duration, self.config.bezier),
+                Swing::Hold => LegSwing::hold(held),
+            };
+        }
+    }
+
+    /// The apex tick: look up the gains, decide the touchdown command,
+    /// start the descent swing.
+    fn decide_at_apex(&mut self, t: f64, m: &Measurement) {
+        let [x_dot, y_dot, vz] = m.velocity;
+        let target = m.target;
+        let tau = (-vz / self.g_e).clamp(0.0, self.dt);
+        let z_apex = m.position[2] + vz * vz / (2.0 * self.g_e);
+        let h = target.h_d - self.z_g;
+        let mut flags = Flags::default();
+        let mut u = [self.config.theta_n, 0.0];
+        let mut lookup = [None, None];
+        let planes = if self.config.lateral { 2 } else { 1 };
+        let query = [(target.v_x, x_dot), (target.v_y, y_dot)];
+        for plane in 0..planes {
+            let (Some(&(v_d, v)), Some(slot), Some(fallback), Some(u_plane)) = (
+                query.get(plane),
+                lookup.get_mut(plane),
+                self.fallback.get_mut(plane),
+                u.get_mut(plane),
+            ) else {
+                continue;
+            };
+            let gains = match self.gains.lookup(h, v_d) {
+                Ok(l) => {
+                    flags.table_clamped |= l.clamped;
+                    *slot = Some(l);
+                    *fallback = Some(l);
+                    Some(l)
+                }
+                Err(_) => {
+                    flags.table_failed = true;
+                    *fallback
+                }
+            };
+            let raw = match gains {
+                Some(l) => l.u_star + l.k * (v - v_d),
+                None => *u_plane,
+            };
+            let max = self.config.u_max;
+            // Written so that a NaN (overflow) saturates to the neutral side.
+            *u_plane = if raw > max {
+                flags.saturated = true;
+                max
+            } else if raw < -max {
+                flags.saturated = true;
+                -max
+            } else if raw.is_nan() {
+                flags.table_failed = true;
+                *u_plane
+            } else {
+                raw
+            };
+        }
+        let (sx, _) = swing::sin_cos(u[0]);
+        let (sy, _) = swing::sin_cos(u[1]);
+        let z_td = self.z_g + self.config.l0 * libm::sqrt((1.0 - sx * sx - sy * sy).max(0.0));
+        let drop = 2.0 * (z_apex - z_td) / self.g_e;
+        let t_down = self.config.c_down * libm::sqrt(drop.max(0.0));
+        // The canonical SLIP (`hold`) holds the touchdown angle all descent.
+        self.start_swing(self.last.leg, u, t - tau, t_down, u);
+        self.apex = Some(ApexDecision {
+            t: t - tau,
+            z: z_apex,
+            velocity: [x_dot, y_dot],
+            z_g: self.z_g,
+            target,
+            u,
+            lookup,
+            flags,
+        });
+        self.phase = Some(Phase::Descent);
+    }
+
+    /// The leg angles in stance, from the estimated foothold (the last
+    /// command if the mass is at the foot).
+    fn stance_leg(&self, m: &Measurement) -> [f64; 2] {
+        let r = [
+            self.foot[0] - m.position[0],
+            self.foot[1] - m.position[1],
+            self.foot[2] - m.position[2],
+        ];
+        let l = libm::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+        if !(l > 1e-6 && l.is_finite()) {
+            return self.last.leg;
+        }
+        let lateral = if self.config.lateral {
+            libm::asin((r[1] / l).clamp(-1.0, 1.0))
+        } else {
+            0.0
+        };
+        [libm::asin((r[0] / l).clamp(-1.0, 1.0)), lateral]
+    }
+
+    /// The CLF-QP thrust (N) with `F_ref = F_pre`, the thrust along the
+    /// leg at angles `leg`.
+    fn flight_thrust(&self, m: &Measurement, leg: [f64; 2]) -> f64 {
+        let c = self.config;
+        let g_e = self.g_e;
+        let shaping = EnergyShaping {
+            m: c.m,
+            g_e,
+            e_d: c.m * g_e * m.target.h_d,
+            f_min: c.f_min,
+            f_max: c.f_max,
+            gamma: c.gamma,
+            p: c.p,
+        };
+        let cos_tilt = if c.lateral {
+            -foot_direction(leg)[2]
+        } else {
+            swing::sin_cos(leg[0]).1
+        };
+        let f = shaping.thrust(m.position[2], m.velocity[2], cos_tilt, self.last.thrust);
+        // Extreme finite states overflow to NaN; keep the previous thrust.
+        if f.is_finite() {
+            f
+        } else {
+            self.last.thrust
+        }
+    }
+}
+
+/// The unit vector from the mass to the foot for leg angles `(θx, θy)`:
+/// `n = (sin θx, sin θy, −sqrt(1 − sin²θx − sin²θy))` (MODEL.md §1).
+pub fn foot_direction(leg: [f64; 2]) -> [f64; 3] {
+    let (sx, _) = swing::sin_cos(leg[0]);
+    let (sy, _) = swing::sin_cos(leg[1]);
+    let nz = libm::sqrt((1.0 - sx * sx - sy * sy).max(0.0));
+    [sx, sy, -nz]
+}
+
+/// The attitude `(roll, pitch)` (rad) that points the body's down axis
+/// along the leg `(θx, θy)` with yaw held (MODEL.md §8):
+/// `roll = θy`, `pitch = asin(sin θx / cos θy)`.
+pub fn attitude(leg: [f64; 2]) -> (f64, f64) {
+    let (sx, _) = swing::sin_cos(leg[0]);
+    let (_, cy) = swing::sin_cos(leg[1]);
+    let ratio = sx / cy;
+    let pitch = if ratio.is_finite() {
+        libm::asin(ratio.clamp(-1.0, 1.0))
+    } else {
+        0.0
+    };
+    (leg[1], pitch)
+}
