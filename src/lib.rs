@@ -62,6 +62,7 @@ pub mod params;
 pub mod plot;
 pub mod report;
 pub mod s2s;
+pub mod sim;
 pub mod swing;
 pub mod table;
 pub mod thrust;

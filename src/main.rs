@@ -17,6 +17,8 @@ use slipsearch::trajectory;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+mod sim_cmd;
+
 #[derive(Parser)]
 #[command(
     name = "slipsearch",
@@ -129,6 +131,10 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
     },
+    /// Run the embedded controller in closed loop against the SLIP: steady
+    /// hopping, pushes, steps in the ground, target changes, lag and noise,
+    /// in the plane or in 3-D.
+    Sim(sim_cmd::SimArgs),
     /// Print the effective parameters as a TOML file that --params reads.
     Params {
         #[command(flatten)]
@@ -137,23 +143,23 @@ enum Command {
 }
 
 #[derive(Args)]
-struct ParamArgs {
+pub(crate) struct ParamArgs {
     /// Parameter file (TOML, keys as `slipsearch params` prints them);
     /// keys it leaves out keep the pogox values.
     #[arg(long, value_name = "FILE")]
-    params: Option<PathBuf>,
+    pub(crate) params: Option<PathBuf>,
     /// Override one parameter, e.g. --set k=6000 --set swing=hold (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
-    sets: Vec<String>,
+    pub(crate) sets: Vec<String>,
 }
 
 #[derive(Args)]
-struct ModelArgs {
+pub(crate) struct ModelArgs {
     #[command(flatten)]
-    params: ParamArgs,
+    pub(crate) params: ParamArgs,
     /// Print one JSON object instead of the summary.
     #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
 }
 
 /// A progress line on standard error (cells done, rate, time left), drawn
@@ -205,7 +211,7 @@ impl ProgressBar {
 type Exporter = fn(&GainTable) -> String;
 
 /// How a command ended.
-enum Failure {
+pub(crate) enum Failure {
     /// Bad input: exit code 2.
     Input(String),
     /// A solve or model that failed, or output that could not be written:
@@ -244,7 +250,7 @@ fn main() -> ExitCode {
 
 /// Writes `text` to standard output without panicking when it is closed or
 /// full.
-fn emit(text: &str) -> Result<(), Failure> {
+pub(crate) fn emit(text: &str) -> Result<(), Failure> {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
     out.write_all(text.as_bytes())
@@ -255,11 +261,11 @@ fn emit(text: &str) -> Result<(), Failure> {
         })
 }
 
-fn params(args: &ParamArgs) -> Result<Params, Failure> {
+pub(crate) fn params(args: &ParamArgs) -> Result<Params, Failure> {
     Params::resolve(args.params.as_deref(), &args.sets).map_err(|e| Failure::Input(e.to_string()))
 }
 
-fn finite(name: &str, value: f64) -> Result<f64, Failure> {
+pub(crate) fn finite(name: &str, value: f64) -> Result<f64, Failure> {
     if value.is_finite() {
         Ok(value)
     } else {
@@ -269,7 +275,7 @@ fn finite(name: &str, value: f64) -> Result<f64, Failure> {
     }
 }
 
-fn print_json<T: serde::Serialize>(value: &T) -> Result<(), Failure> {
+pub(crate) fn print_json<T: serde::Serialize>(value: &T) -> Result<(), Failure> {
     let text = serde_json::to_string_pretty(value)
         .map_err(|e| Failure::Solve(format!("cannot write JSON: {e}")))?;
     emit(&text)?;
@@ -278,6 +284,7 @@ fn print_json<T: serde::Serialize>(value: &T) -> Result<(), Failure> {
 
 fn run(command: Command) -> Result<ExitCode, Failure> {
     match command {
+        Command::Sim(args) => sim_cmd::run(args),
         Command::Table {
             heights,
             vels,

@@ -1062,3 +1062,27 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<(), TableWriteError> {
     csv.commit()?;
     json.commit()
 }
+
+/// Solves a table in memory (rows in parallel on the global rayon pool, the
+/// result independent of the thread count), for runs that need gains
+/// without a file: the same cells `slipsearch table` writes, read back
+/// through the same validation as a file.
+pub fn solve_in_memory(
+    params: &Params,
+    heights: &[f64],
+    vels: &[f64],
+    settings: &SolverSettings,
+) -> Result<crate::gaintable::GainTable, crate::gaintable::TableError> {
+    use rayon::prelude::*;
+    let rows: Vec<Vec<Cell>> = heights
+        .par_iter()
+        .map(|&h| solve_row(params, h, vels, settings))
+        .collect();
+    let mut text = header();
+    text.push('\n');
+    for cell in rows.iter().flatten() {
+        text.push_str(&cell.csv());
+        text.push('\n');
+    }
+    crate::gaintable::GainTable::from_csv_reader(text.as_bytes())
+}

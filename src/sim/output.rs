@@ -1,0 +1,184 @@
+//! What a run writes: the JSON summary and the per-tick trajectory CSV.
+
+use super::{ApexRecord, Decision, FlagCounts, GroundStep, Push, Retarget, Sample, SimResult};
+use crate::table::{AtomicFile, TableWriteError};
+use serde::Serialize;
+use std::path::Path;
+
+/// The summary `slipsearch sim --json` prints.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary<'a> {
+    /// Whether the run ended early.
+    pub fell: bool,
+    /// Why, if it did.
+    pub failure: Option<String>,
+    /// Time reached (s).
+    pub t_end: f64,
+    /// The plant's true apexes `{t, x, y, z, vx, vy}`.
+    pub apexes: &'a [ApexRecord],
+    /// Largest leg compression (m).
+    pub max_compression: f64,
+    /// Whether it stayed within the stroke `s_max`.
+    pub stroke_ok: bool,
+    /// Smallest commanded thrust (N).
+    pub thrust_min: f64,
+    /// Largest commanded thrust (N).
+    pub thrust_max: f64,
+    /// Thrust impulse `∫F_t dt` (N·s).
+    pub impulse: f64,
+    /// Horizontal distance `(Δx, Δy)` (m).
+    pub distance: [f64; 2],
+    /// Touchdowns.
+    pub touchdowns: usize,
+    /// Flags the controller raised.
+    pub flags: FlagCounts,
+    /// The controller's touchdown decisions, one per apex it saw.
+    pub steps: &'a [Decision],
+    /// The disturbances of the run.
+    pub pushes: &'a [Push],
+    /// The ground's steps.
+    pub ground_steps: &'a [GroundStep],
+    /// The target changes.
+    pub retargets: &'a [Retarget],
+}
+
+impl<'a> Summary<'a> {
+    /// The summary of `result` of `scenario` with stroke limit `s_max` (m).
+    pub fn new(result: &'a SimResult, scenario: &'a super::Scenario, s_max: f64) -> Summary<'a> {
+        Summary {
+            fell: result.fell,
+            failure: result.failure.map(|e| e.to_string()),
+            t_end: result.t_end,
+            apexes: &result.apexes,
+            max_compression: result.max_compression,
+            stroke_ok: result.max_compression <= s_max,
+            thrust_min: result.thrust_range[0],
+            thrust_max: result.thrust_range[1],
+            impulse: result.impulse,
+            distance: result.distance,
+            touchdowns: result.touchdowns,
+            flags: result.flags,
+            steps: &result.decisions,
+            pushes: &scenario.pushes,
+            ground_steps: scenario.ground.steps(),
+            retargets: &scenario.retargets,
+        }
+    }
+
+    /// The summary as text: the outcome, then one line per apex.
+    pub fn text(&self) -> String {
+        let mut s = String::new();
+        s += &match &self.failure {
+            None => format!("hopped {:.3} s without falling\n", self.t_end),
+            Some(why) => format!("FELL after {:.3} s: {why}\n", self.t_end),
+        };
+        s += &format!(
+            "{} touchdowns, distance {:.3} m forward, {:.3} m sideways\n",
+            self.touchdowns, self.distance[0], self.distance[1]
+        );
+        s += &format!(
+            "max compression {:.4} m ({}), thrust {:.3}..{:.3} N, impulse {:.3} N·s\n",
+            self.max_compression,
+            if self.stroke_ok {
+                "within the stroke"
+            } else {
+                "EXCEEDS THE STROKE"
+            },
+            self.thrust_min,
+            self.thrust_max,
+            self.impulse
+        );
+        let f = self.flags;
+        if f.table_clamped + f.table_failed + f.saturated + f.invalid_measurement > 0 {
+            s += &format!(
+                "flags: {} clamped look-ups, {} failed look-ups, {} saturated commands, {} invalid measurements\n",
+                f.table_clamped, f.table_failed, f.saturated, f.invalid_measurement
+            );
+        }
+        s += "apexes:\n       t (s)       x (m)       y (m)       z (m)    vx (m/s)    vy (m/s)\n";
+        for a in self.apexes {
+            s += &format!(
+                "{:12.4}{:12.4}{:12.4}{:12.5}{:12.5}{:12.5}\n",
+                a.t, a.x, a.y, a.z, a.vx, a.vy
+            );
+        }
+        s
+    }
+}
+
+/// The trajectory CSV's columns.
+pub const COLUMNS: [&str; 27] = [
+    "t",
+    "x",
+    "y",
+    "z",
+    "xd",
+    "yd",
+    "zd",
+    "phase",
+    "controller_phase",
+    "thrust",
+    "roll",
+    "pitch",
+    "yaw",
+    "theta_x_cmd",
+    "theta_y_cmd",
+    "theta_x",
+    "theta_y",
+    "compression",
+    "ground_fx",
+    "ground_fy",
+    "ground_fz",
+    "push_x",
+    "push_y",
+    "ground",
+    "target_vx",
+    "target_vy",
+    "impulse",
+];
+
+/// Writes the samples as CSV (atomically: `<path>.partial`, then renamed).
+/// Units: SI (s, m, m/s, rad, N, N·s).
+pub fn write_csv(samples: &[Sample], path: &Path) -> Result<(), TableWriteError> {
+    let mut file = AtomicFile::create(path)?;
+    file.line(&COLUMNS.join(","))?;
+    for s in samples {
+        let p = &s.plant;
+        let c = &s.command;
+        let nums = [
+            p.t,
+            p.position[0],
+            p.position[1],
+            p.position[2],
+            p.velocity[0],
+            p.velocity[1],
+            p.velocity[2],
+        ];
+        let mut line: Vec<String> = nums.iter().map(|v| format!("{v:?}")).collect();
+        line.push(p.phase.name().into());
+        line.push(c.phase.name().into());
+        let rest = [
+            c.thrust,
+            c.roll,
+            c.pitch,
+            c.yaw,
+            c.leg[0],
+            c.leg[1],
+            p.leg[0],
+            p.leg[1],
+            p.compression,
+            p.ground_force[0],
+            p.ground_force[1],
+            p.ground_force[2],
+            s.push[0],
+            s.push[1],
+            p.ground,
+            s.target.v_x,
+            s.target.v_y,
+            p.impulse,
+        ];
+        line.extend(rest.iter().map(|v| format!("{v:?}")));
+        file.line(&line.join(","))?;
+    }
+    file.commit()
+}

@@ -1,0 +1,535 @@
+//! The SLIP as a plant for the sampled controller: the 3-D point mass of
+//! MODEL.md §1, §3 and §9 on a piecewise-constant ground, with the leg and
+//! the thrust set by the controller's command (zero-order hold between
+//! ticks) instead of by the continuous model's own swing and CLF.
+//!
+//! ```text
+//! y = [x, y, z, xd, yd, zd, θx, θy, J]          J = ∫ F_t dt (N·s)
+//! n(θ) = (sin θx, sin θy, −sqrt(1 − sin²θx − sin²θy)),  e = −n
+//! flight:  m pdd = F_t e(θ) + F_ext − m g ẑ
+//!          θ = θ_cmd (no lag)  or  θ̇ = (θ_cmd − θ)/τ (attitude lag τ)
+//! stance:  r = p − p_f, l = |r|, e = r/l, F_s = k (l0 − l) − d (e·v)
+//!          m pdd = (F_s + F_t) e + F_ext − m g ẑ
+//! ```
+//!
+//! The leg is the body's axis (PogoX's leg is fixed to the body), so the
+//! thrust acts along the leg in stance too; the controller commands `F_min`
+//! there. Events: the apex (`zd` falls through 0, ascent), touchdown (the
+//! rest-length foot reaches the ground level under it, descent only), the
+//! foot passing over a step's edge (descent), liftoff (`F_s` falls through
+//! 0), peak compression and the mass reaching the foot's height.
+//!
+//! Without a lag the commanded angle jumps at each tick; if a jump puts the
+//! rest-length foot below the ground, touchdown is at that tick with the
+//! foot where the leg's line meets the ground (the leg slightly compressed).
+//! A foot that passes over an edge below the higher level strikes the
+//! step's riser: the run ends there as a fall.
+
+use super::{Ground, PlantEvent, SimError, Snapshot};
+use crate::controller::{self, Command, Phase};
+use crate::integrate::{
+    Direction, Dopri5, EventSpec, Options, Span, State, Stop, System, MAX_EVENTS,
+};
+use crate::params::Params;
+
+/// Size of the plant state.
+pub const N: usize = 9;
+/// Components in the error norm (the impulse quadrature is left out).
+const N_ERROR: usize = 8;
+
+/// Indices into the plant state.
+mod ix {
+    pub const P: usize = 0;
+    pub const V: usize = 3;
+    pub const THETA: usize = 6;
+    pub const IMPULSE: usize = 8;
+}
+
+/// Most time one phase may last (s), as in the map (MODEL.md §3).
+const PHASE_TIMEOUT: f64 = 10.0;
+
+/// A sentinel edge position for a ground segment that does not end (m).
+const FAR: f64 = 1e300;
+
+/// The flight part of the plant.
+#[derive(Clone, Copy, Debug)]
+enum Flight {
+    /// After liftoff, until the apex (touchdown is not armed).
+    Ascent,
+    /// After the apex: touchdown on the segment `[x_lo, x_hi)` at `level`.
+    Descent { level: f64, x_lo: f64, x_hi: f64 },
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Mode {
+    Flight(Flight),
+    /// Foot pinned at `foot`.
+    Stance {
+        foot: [f64; 3],
+    },
+}
+
+/// The SLIP plant.
+#[derive(Clone, Debug)]
+pub struct SlipPlant {
+    params: Params,
+    /// Attitude lag time constant (s); 0 for none.
+    lag: f64,
+    ground: Ground,
+    y: State<N>,
+    t: f64,
+    mode: Mode,
+    phase_start: f64,
+    solver: Dopri5,
+}
+
+/// Flight right-hand side with the tick's command and force held.
+struct FlightSys {
+    inv_m: f64,
+    g: f64,
+    l0: f64,
+    thrust: f64,
+    leg_cmd: [f64; 2],
+    /// `1/τ`, 0 without lag.
+    inv_lag: f64,
+    force: [f64; 2],
+    flight: Flight,
+    events: [EventSpec; 3],
+}
+
+impl FlightSys {
+    /// Guards: apex (ascent); touchdown and both edges (descent).
+    const ASCENT: [EventSpec; 3] = [
+        EventSpec::terminal(Direction::Falling),
+        EventSpec::terminal(Direction::Falling),
+        EventSpec::terminal(Direction::Falling),
+    ];
+}
+
+/// The foot direction and its vertical component for leg angles in `y`.
+fn leg_direction(y: &State<N>) -> [f64; 3] {
+    controller::foot_direction([y[ix::THETA], y[ix::THETA + 1]])
+}
+
+impl System<N> for FlightSys {
+    fn rhs(&self, _t: f64, y: &State<N>, dy: &mut State<N>) {
+        let n = leg_direction(y);
+        let a = self.thrust * self.inv_m;
+        for i in 0..3 {
+            dy[ix::P + i] = y[ix::V + i];
+            let ext = if i < 2 {
+                self.force[i] * self.inv_m
+            } else {
+                -self.g
+            };
+            dy[ix::V + i] = -a * n[i] + ext;
+        }
+        for i in 0..2 {
+            dy[ix::THETA + i] = (self.leg_cmd[i] - y[ix::THETA + i]) * self.inv_lag;
+        }
+        dy[ix::IMPULSE] = self.thrust;
+    }
+
+    fn events(&self) -> &[EventSpec] {
+        match self.flight {
+            Flight::Ascent => &self.events[..1],
+            Flight::Descent { .. } => &self.events,
+        }
+    }
+
+    fn guards(&self, _t: f64, y: &State<N>, g: &mut [f64; MAX_EVENTS]) {
+        match self.flight {
+            Flight::Ascent => g[0] = y[ix::V + 2],
+            Flight::Descent { level, x_lo, x_hi } => {
+                let n = leg_direction(y);
+                let foot_x = y[ix::P] + self.l0 * n[0];
+                g[0] = y[ix::P + 2] + self.l0 * n[2] - level;
+                g[1] = foot_x - x_lo;
+                g[2] = x_hi - foot_x;
+            }
+        }
+    }
+}
+
+/// Stance right-hand side.
+struct StanceSys {
+    inv_m: f64,
+    g: f64,
+    k: f64,
+    d: f64,
+    l0: f64,
+    thrust: f64,
+    force: [f64; 2],
+    foot: [f64; 3],
+}
+
+/// Guards of stance: liftoff, the mass at the foot's height, peak
+/// compression (recorded).
+const STANCE_EVENTS: [EventSpec; 3] = [
+    EventSpec::terminal(Direction::Falling),
+    EventSpec::terminal(Direction::Falling),
+    EventSpec::recorded(Direction::Rising),
+];
+
+/// The leg in stance: `(l, e, ld, F_s)`.
+struct Leg {
+    length: f64,
+    e: [f64; 3],
+    rate: f64,
+    force: f64,
+}
+
+impl StanceSys {
+    fn leg(&self, y: &State<N>) -> Leg {
+        let r = [
+            y[ix::P] - self.foot[0],
+            y[ix::P + 1] - self.foot[1],
+            y[ix::P + 2] - self.foot[2],
+        ];
+        let length = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+        let e = r.map(|c| c / length);
+        let rate = e[0] * y[ix::V] + e[1] * y[ix::V + 1] + e[2] * y[ix::V + 2];
+        Leg {
+            length,
+            e,
+            rate,
+            force: self.k * (self.l0 - length) - self.d * rate,
+        }
+    }
+}
+
+impl System<N> for StanceSys {
+    fn rhs(&self, _t: f64, y: &State<N>, dy: &mut State<N>) {
+        let leg = self.leg(y);
+        let a = (leg.force + self.thrust) * self.inv_m;
+        for i in 0..3 {
+            dy[ix::P + i] = y[ix::V + i];
+            let ext = if i < 2 {
+                self.force[i] * self.inv_m
+            } else {
+                -self.g
+            };
+            dy[ix::V + i] = a * leg.e[i] + ext;
+        }
+        dy[ix::THETA] = 0.0;
+        dy[ix::THETA + 1] = 0.0;
+        dy[ix::IMPULSE] = self.thrust;
+    }
+
+    fn events(&self) -> &[EventSpec] {
+        &STANCE_EVENTS
+    }
+
+    fn guards(&self, _t: f64, y: &State<N>, g: &mut [f64; MAX_EVENTS]) {
+        let leg = self.leg(y);
+        g[0] = leg.force;
+        g[1] = y[ix::P + 2] - self.foot[2];
+        g[2] = leg.rate;
+    }
+}
+
+/// Records peak compression events of stance.
+struct Peaks<'a> {
+    sys: &'a StanceSys,
+    min_length: f64,
+}
+
+impl crate::integrate::Observer<N> for Peaks<'_> {
+    fn event(&mut self, _index: usize, _t: f64, y: &State<N>) {
+        self.min_length = self.min_length.min(self.sys.leg(y).length);
+    }
+}
+
+impl SlipPlant {
+    /// The plant of the model `params` at the apex `z` (m) with horizontal
+    /// velocity `velocity` (m/s), at `x = y = 0`, the leg at `θn`, with an
+    /// attitude lag `lag` (s, 0 for none) over `ground`.
+    pub fn new(params: &Params, z: f64, velocity: [f64; 2], lag: f64, ground: Ground) -> SlipPlant {
+        let mut y = State::<N>::zeros();
+        y[ix::P + 2] = z;
+        y[ix::V] = velocity[0];
+        y[ix::V + 1] = velocity[1];
+        y[ix::THETA] = params.theta_n;
+        let mut opts = Options::new(params.rtol, params.atol);
+        opts.error_components = N_ERROR;
+        let mut plant = SlipPlant {
+            params: *params,
+            lag,
+            ground,
+            y,
+            t: 0.0,
+            mode: Mode::Flight(Flight::Ascent),
+            phase_start: 0.0,
+            solver: Dopri5::new(opts),
+        };
+        // Start at the apex: descent over the ground under the foot.
+        plant.mode = Mode::Flight(plant.descent());
+        plant
+    }
+
+    /// The descent phase over the ground segment under the rest-length foot.
+    fn descent(&self) -> Flight {
+        let n = leg_direction(&self.y);
+        let foot_x = self.y[ix::P] + self.params.l0 * n[0];
+        let seg = self.ground.segment(foot_x);
+        Flight::Descent {
+            level: seg.level,
+            x_lo: seg.x_lo.unwrap_or(-FAR),
+            x_hi: seg.x_hi.unwrap_or(FAR),
+        }
+    }
+
+    /// The rest-length foot's height above the level of the descent
+    /// segment (m); positive in ascent and stance.
+    fn clearance(&self) -> f64 {
+        match self.mode {
+            Mode::Flight(Flight::Descent { level, .. }) => {
+                self.y[ix::P + 2] + self.params.l0 * leg_direction(&self.y)[2] - level
+            }
+            _ => f64::INFINITY,
+        }
+    }
+
+    /// What the sensors would see (without noise).
+    pub fn snapshot(&self) -> Snapshot {
+        let (phase, ground_force, leg) = match self.mode {
+            Mode::Stance { foot } => {
+                let sys = self.stance_sys(0.0, [0.0; 2], foot);
+                let leg = sys.leg(&self.y);
+                let f = leg.force;
+                let angles = [(-leg.e[0]).asin(), (-leg.e[1]).asin()];
+                (
+                    Phase::Stance,
+                    [f * leg.e[0], f * leg.e[1], f * leg.e[2]],
+                    (angles, self.params.l0 - leg.length),
+                )
+            }
+            Mode::Flight(f) => (
+                match f {
+                    Flight::Ascent => Phase::Ascent,
+                    Flight::Descent { .. } => Phase::Descent,
+                },
+                [0.0; 3],
+                ([self.y[ix::THETA], self.y[ix::THETA + 1]], 0.0),
+            ),
+        };
+        Snapshot {
+            t: self.t,
+            position: [self.y[ix::P], self.y[ix::P + 1], self.y[ix::P + 2]],
+            velocity: [self.y[ix::V], self.y[ix::V + 1], self.y[ix::V + 2]],
+            phase,
+            leg: leg.0,
+            compression: leg.1,
+            ground_force,
+            impulse: self.y[ix::IMPULSE],
+            ground: self.ground.level(self.y[ix::P]),
+        }
+    }
+
+    fn flight_sys(&self, cmd: &Command, force: [f64; 2], flight: Flight) -> FlightSys {
+        let p = &self.params;
+        // |g''| of the touchdown guard: the body's acceleration plus the
+        // leg's swing, l0 (θ̇² + |θ̈|)/n_z³ summed over both planes (the
+        // Hessian and gradient of −sqrt(1 − sin²θx − sin²θy) are bounded by
+        // 1/n_z³ and 1/n_z). With a lag, θ moves monotonically towards the
+        // command: |θ̇| ≤ |Δθ|/τ, |θ̈| ≤ |Δθ|/τ².
+        let f_ext = (force[0] * force[0] + force[1] * force[1]).sqrt();
+        let body = p.g + (cmd.thrust.abs() + f_ext) / p.m;
+        let mut swing = 0.0;
+        let mut worst = [0.0f64; 2];
+        if self.lag > 0.0 {
+            for (i, w) in worst.iter_mut().enumerate() {
+                let span = (cmd.leg[i] - self.y[ix::THETA + i]).abs();
+                let rate = span / self.lag;
+                swing += rate * rate + rate / self.lag;
+                *w = cmd.leg[i].abs().max(self.y[ix::THETA + i].abs());
+            }
+        }
+        let (sx, sy) = (worst[0].sin(), worst[1].sin());
+        let nz = (1.0 - sx * sx - sy * sy).max(1e-3).sqrt();
+        let curvature = body + p.l0 * swing / (nz * nz * nz);
+        let mut events = FlightSys::ASCENT;
+        events[0] = events[0].sampled(curvature);
+        // The edges: the foot's x moves at most |xd| + l0 |θ̇| …; they are
+        // checked at step ends (a foot crossing an edge and back within one
+        // step of at most one tick changes nothing).
+        events[1] = EventSpec::terminal(Direction::Falling);
+        events[2] = EventSpec::terminal(Direction::Falling);
+        FlightSys {
+            inv_m: 1.0 / p.m,
+            g: p.g,
+            l0: p.l0,
+            thrust: cmd.thrust,
+            leg_cmd: cmd.leg,
+            inv_lag: if self.lag > 0.0 { 1.0 / self.lag } else { 0.0 },
+            force,
+            flight,
+            events,
+        }
+    }
+
+    fn stance_sys(&self, thrust: f64, force: [f64; 2], foot: [f64; 3]) -> StanceSys {
+        let p = &self.params;
+        StanceSys {
+            inv_m: 1.0 / p.m,
+            g: p.g,
+            k: p.k,
+            d: p.d,
+            l0: p.l0,
+            thrust,
+            force,
+            foot,
+        }
+    }
+
+    /// Touchdown now: the foot where the leg's line meets the level.
+    fn touch_down(&mut self, level: f64, events: &mut Vec<PlantEvent>) {
+        let n = leg_direction(&self.y);
+        let depth = self.y[ix::P + 2] - level;
+        // The leg's length to the ground along n: at most l0.
+        let l = if n[2] < 0.0 {
+            (depth / -n[2]).min(self.params.l0)
+        } else {
+            self.params.l0
+        };
+        let foot = [
+            self.y[ix::P] + l * n[0],
+            self.y[ix::P + 1] + l * n[1],
+            level,
+        ];
+        self.mode = Mode::Stance { foot };
+        self.phase_start = self.t;
+        events.push(PlantEvent::Touchdown {
+            t: self.t,
+            foot,
+            leg: [self.y[ix::THETA], self.y[ix::THETA + 1]],
+        });
+    }
+
+    /// Advances the plant from its time to `t_end` (s) with the command and
+    /// the horizontal external force `force` (N) held, appending what
+    /// happened to `events`.
+    pub fn advance(
+        &mut self,
+        t_end: f64,
+        cmd: &Command,
+        force: [f64; 2],
+        events: &mut Vec<PlantEvent>,
+    ) -> Result<(), SimError> {
+        let p = self.params;
+        if matches!(self.mode, Mode::Flight(_)) && self.lag <= 0.0 {
+            // Zero-order hold: the leg takes the commanded angle.
+            self.y[ix::THETA] = cmd.leg[0];
+            self.y[ix::THETA + 1] = cmd.leg[1];
+        }
+        loop {
+            if self.t - self.phase_start > PHASE_TIMEOUT {
+                return Err(SimError::PhaseTimeout { t: self.t });
+            }
+            if let Mode::Flight(Flight::Descent { level, .. }) = self.mode {
+                if self.clearance() <= 0.0 {
+                    self.touch_down(level, events);
+                }
+            }
+            if self.t >= t_end {
+                return Ok(());
+            }
+            let span = Span {
+                t_end,
+                breakpoints: &[],
+                h_max: f64::INFINITY,
+            };
+            match self.mode {
+                Mode::Flight(flight) => {
+                    let sys = self.flight_sys(cmd, force, flight);
+                    let out = self
+                        .solver
+                        .solve(&sys, self.t, self.y, span, &mut ())
+                        .map_err(|source| SimError::Integrate { t: self.t, source })?;
+                    (self.t, self.y) = (out.t, out.y);
+                    match (flight, out.stop) {
+                        (_, Stop::End) => {}
+                        (Flight::Ascent, Stop::Event(_)) => {
+                            events.push(PlantEvent::Apex {
+                                t: self.t,
+                                position: [self.y[ix::P], self.y[ix::P + 1], self.y[ix::P + 2]],
+                                velocity: [self.y[ix::V], self.y[ix::V + 1]],
+                            });
+                            self.enter_descent()?;
+                        }
+                        (Flight::Descent { level, .. }, Stop::Event(0)) => {
+                            self.touch_down(level, events);
+                        }
+                        (Flight::Descent { .. }, Stop::Event(_)) => self.enter_descent()?,
+                    }
+                }
+                Mode::Stance { foot } => {
+                    let sys = self.stance_sys(cmd.thrust, force, foot);
+                    let mut peaks = Peaks {
+                        sys: &sys,
+                        min_length: sys.leg(&self.y).length,
+                    };
+                    let out = self
+                        .solver
+                        .solve(&sys, self.t, self.y, span, &mut peaks)
+                        .map_err(|source| SimError::Integrate { t: self.t, source })?;
+                    let min_length = peaks.min_length.min(sys.leg(&out.y).length);
+                    (self.t, self.y) = (out.t, out.y);
+                    events.push(PlantEvent::Compression {
+                        compression: p.l0 - min_length,
+                    });
+                    match out.stop {
+                        Stop::End => {}
+                        Stop::Event(0) => {
+                            let leg = sys.leg(&self.y);
+                            // The leg leaves the ground at its angle.
+                            self.y[ix::THETA] = (-leg.e[0]).asin();
+                            self.y[ix::THETA + 1] = (-leg.e[1]).asin();
+                            events.push(PlantEvent::Liftoff {
+                                t: self.t,
+                                compression: p.l0 - leg.length,
+                            });
+                            self.phase_start = self.t;
+                            self.mode = Mode::Flight(Flight::Ascent);
+                            if self.y[ix::V + 2] <= 0.0 {
+                                // Leaving the ground downwards: the apex is now.
+                                events.push(PlantEvent::Apex {
+                                    t: self.t,
+                                    position: [self.y[ix::P], self.y[ix::P + 1], self.y[ix::P + 2]],
+                                    velocity: [self.y[ix::V], self.y[ix::V + 1]],
+                                });
+                                self.enter_descent()?;
+                            }
+                        }
+                        Stop::Event(_) => {
+                            return Err(SimError::MassOnGround {
+                                t: self.t,
+                                x: self.y[ix::P],
+                            })
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Into descent (from the apex, or onto a new ground segment); a foot
+    /// already below the segment's level has struck its riser.
+    fn enter_descent(&mut self) -> Result<(), SimError> {
+        let was_descending = matches!(self.mode, Mode::Flight(Flight::Descent { .. }));
+        if !was_descending {
+            self.phase_start = self.t;
+        }
+        self.mode = Mode::Flight(self.descent());
+        let clearance = self.clearance();
+        if clearance < 0.0 {
+            let n = leg_direction(&self.y);
+            return Err(SimError::RiserStrike {
+                t: self.t,
+                x: self.y[ix::P] + self.params.l0 * n[0],
+                depth: -clearance,
+            });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,227 @@
+//! `slipsearch sim`: the closed-loop simulation from the command line.
+
+use crate::{emit, finite, params, print_json, Failure, ModelArgs};
+use clap::Args;
+use slipsearch::controller::{Gains, Target};
+use slipsearch::gaintable::GainTable;
+use slipsearch::plot::{self, Format};
+use slipsearch::sim::{self, output, spec, spot::SpotTable, Ground, Scenario};
+use slipsearch::table;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// The options of `slipsearch sim`.
+#[derive(Args)]
+pub(crate) struct SimArgs {
+    /// Gain table (CSV from `slipsearch table`); without it the orbits the
+    /// run needs are solved on the spot.
+    #[arg(long, value_name = "FILE")]
+    table: Option<PathBuf>,
+    /// Desired apex height h_d (m, world); the run starts at this apex.
+    #[arg(long, allow_hyphen_values = true)]
+    height: f64,
+    /// Desired forward velocity (m/s); the run starts with it.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    vel: f64,
+    /// Desired lateral velocity (m/s), 3-D only.
+    #[arg(long = "vel-y", default_value_t = 0.0, allow_hyphen_values = true)]
+    vel_y: f64,
+    /// 2: planar (sagittal) model; 3: 3-D, each plane with its own look-up.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3))]
+    dim: u8,
+    /// Length of the run (s).
+    #[arg(long, default_value_t = 10.0)]
+    duration: f64,
+    /// A forward force pulse FORCE@START+DURATION, e.g. 10N@3s+0.1s (repeatable).
+    #[arg(long, value_name = "F@T+D", allow_hyphen_values = true)]
+    push: Vec<String>,
+    /// A lateral force pulse, as --push (3-D only; repeatable).
+    #[arg(long = "push-y", value_name = "F@T+D", allow_hyphen_values = true)]
+    push_y: Vec<String>,
+    /// A step in the ground RISE@POSITION, e.g. 0.12m@2m; negative rise steps
+    /// down (repeatable).
+    #[arg(long, value_name = "RISE@X", allow_hyphen_values = true)]
+    step: Vec<String>,
+    /// Change the target velocity VX@TIME or VX,VY@TIME, e.g. 1@5s (repeatable).
+    #[arg(long, value_name = "V@T", allow_hyphen_values = true)]
+    retarget: Vec<String>,
+    /// First-order attitude (leg-angle) lag time constant (s); 0 for none.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    lag: f64,
+    /// Sensor noise: position sigma (m) [,velocity sigma (m/s), default 10× the
+    /// position sigma per second], e.g. 0.005 or 0.005,0.05.
+    #[arg(long, value_name = "POS[,VEL]")]
+    noise: Option<String>,
+    /// Seed of the sensor noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Controller rate (Hz).
+    #[arg(long, default_value_t = 200.0)]
+    rate: f64,
+    /// Touchdown-angle saturation (rad, or degrees with a deg suffix).
+    #[arg(long = "u-max", default_value = "0.35")]
+    u_max: String,
+    /// Write the trajectory (one row per tick) as CSV here.
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Draw the run (leg angle, thrust, velocity and height, ground force,
+    /// with pushes and steps marked) to FILE (.svg or .png).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    model: ModelArgs,
+}
+
+/// Runs the command: 0 when it hopped to the end, 1 when it fell.
+pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
+    let input = Failure::Input;
+    let p = params(&args.model.params)?;
+    if let Some(path) = &args.plot {
+        Format::from_path(path).map_err(|e| input(e.to_string()))?;
+    }
+    let target = Target {
+        h_d: finite("height", args.height)?,
+        v_x: finite("vel", args.vel)?,
+        v_y: finite("vel-y", args.vel_y)?,
+    };
+    let spatial = args.dim == 3;
+    if !spatial && (target.v_y != 0.0 || !args.push_y.is_empty()) {
+        return Err(input(
+            "--vel-y and --push-y need the 3-D model: add --dim 3".into(),
+        ));
+    }
+    let mut scenario = Scenario::new(finite("duration", args.duration)?, target);
+    scenario.lag = finite("lag", args.lag)?;
+    for text in &args.push {
+        scenario
+            .pushes
+            .push(spec::push(text, 0).map_err(|e| input(format!("--push {e}")))?);
+    }
+    for text in &args.push_y {
+        scenario
+            .pushes
+            .push(spec::push(text, 1).map_err(|e| input(format!("--push-y {e}")))?);
+    }
+    let steps = args
+        .step
+        .iter()
+        .map(|t| spec::step(t).map_err(|e| input(format!("--step {e}"))))
+        .collect::<Result<Vec<_>, _>>()?;
+    scenario.ground = Ground::new(steps).map_err(|e| input(e.to_string()))?;
+    for text in &args.retarget {
+        let r = spec::retarget(text).map_err(|e| input(format!("--retarget {e}")))?;
+        if !spatial && r.v_y != 0.0 {
+            return Err(input(format!(
+                "--retarget {text}: a lateral velocity needs the 3-D model: add --dim 3"
+            )));
+        }
+        scenario.retargets.push(r);
+    }
+    if let Some(text) = &args.noise {
+        scenario.noise = spec::noise(text, args.seed).map_err(|e| input(format!("--noise {e}")))?;
+    }
+    scenario.record = args.out.is_some() || args.plot.is_some();
+    let mut config = p.controller();
+    config.lateral = spatial;
+    config.rate_hz = finite("rate", args.rate)?;
+    config.u_max = slipsearch::params::parse_angle(&args.u_max).ok_or_else(|| {
+        input(format!(
+            "--u-max `{}` is not an angle: give radians (0.35) or degrees (20deg)",
+            args.u_max
+        ))
+    })?;
+    config.validate().map_err(|e| input(e.to_string()))?;
+    scenario.validate().map_err(|e| input(e.to_string()))?;
+    // Every ground level the run can stand on, for the apex height check
+    // and the look-ups solved on the spot.
+    let mut levels = vec![0.0];
+    let mut z = 0.0;
+    for s in scenario.ground.steps() {
+        z += s.rise;
+        levels.push(z);
+    }
+    if let Some(&top) = levels.iter().max_by(|a, b| a.total_cmp(b)) {
+        if target.h_d - top <= p.l0 {
+            return Err(input(format!(
+                "--height {:?} m is not above the touchdown height on the highest ground \
+                 ({top:?} m): the apex must be more than l0 = {} m above it",
+                target.h_d, p.l0
+            )));
+        }
+    }
+    // The gains: from the table, or solved for the needed look-ups.
+    let loaded;
+    let solved;
+    let gains: Gains<'_> = match &args.table {
+        Some(path) => {
+            loaded = GainTable::from_csv_path(path).map_err(|e| input(e.to_string()))?;
+            warn_if_other_params(path, &p);
+            loaded.gains()
+        }
+        None => {
+            let heights: Vec<f64> = levels.iter().map(|z| target.h_d - z).collect();
+            let mut vels = vec![target.v_x];
+            vels.extend(scenario.retargets.iter().map(|r| r.v_x));
+            if spatial {
+                vels.push(target.v_y);
+                vels.extend(scenario.retargets.iter().map(|r| r.v_y));
+            }
+            solved = SpotTable::solve(&p, &heights, &vels);
+            for (h, v, why) in &solved.failures {
+                eprintln!("warning: no orbit at h_d = {h:?} m, v_d = {v:?} m/s: {why}");
+            }
+            solved.gains().map_err(|e| Failure::Solve(e.to_string()))?
+        }
+    };
+    let result = sim::run(&p, config, gains, &scenario).map_err(|e| input(e.to_string()))?;
+    let summary = output::Summary::new(&result, &scenario, p.s_max);
+    if args.model.json {
+        print_json(&summary)?;
+    } else {
+        emit(&summary.text())?;
+    }
+    if let Some(path) = &args.out {
+        output::write_csv(&result.samples, path).map_err(|e| Failure::Solve(e.to_string()))?;
+        eprintln!("wrote {}", path.display());
+    }
+    if let Some(path) = &args.plot {
+        plot::plot_sim(&result, &scenario, &p, path).map_err(|e| match e {
+            plot::PlotError::Io { .. } | plot::PlotError::Format { .. } => {
+                Failure::Input(e.to_string())
+            }
+            _ => Failure::Solve(e.to_string()),
+        })?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(if result.fell {
+        if args.model.json {
+            if let Some(why) = &summary.failure {
+                eprintln!("error: the robot fell: {why}");
+            }
+        }
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// Warns when the table's sidecar names other parameters than the run's.
+fn warn_if_other_params(path: &std::path::Path, p: &slipsearch::params::Params) {
+    let sidecar = table::sidecar_path(path);
+    let Ok(text) = std::fs::read_to_string(&sidecar) else {
+        return;
+    };
+    let Ok(json) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return;
+    };
+    if let Some(toml) = json.get("params_toml").and_then(|v| v.as_str()) {
+        if toml != p.to_toml() {
+            eprintln!(
+                "warning: {} was solved with other parameters than this run's (see {}); its \
+                 gains are not this model's",
+                path.display(),
+                sidecar.display()
+            );
+        }
+    }
+}
