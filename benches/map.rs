@@ -1,15 +1,18 @@
-//! Benchmarks: one map evaluation, one orbit with its S2S Jacobians, and
-//! the 21 × 31 gain table, at the default (`pogox`) parameters and
-//! tolerances.
+//! Benchmarks: one map evaluation, one orbit with its S2S Jacobians, the
+//! 21 × 31 gain table, one controller tick and ten seconds of closed loop,
+//! at the default (`pogox`) parameters and tolerances.
 //!
 //! Run with `cargo bench --bench map`. Each figure is the median (with the
 //! 10th and 90th percentiles) of repeated timed batches after a warm-up.
 
+use slipsearch::controller::{Controller, Measurement, Phase, Target};
+use slipsearch::gaintable::GainTable;
 use slipsearch::grid::{Axis, Grid};
 use slipsearch::map::{Apex, PoincareMap};
 use slipsearch::orbit::{self, Guess, OrbitRequest, SolverSettings};
 use slipsearch::params::Params;
 use slipsearch::s2s;
+use slipsearch::sim::{self, Scenario};
 use slipsearch::table::{self, Job, Progress, Shard};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -69,6 +72,44 @@ fn main() {
             let o =
                 orbit::solve(&mut map, black_box(request), Guess::NeutralPoint, &settings).unwrap();
             black_box(s2s::linearize(&mut map, &o, settings.fd).unwrap());
+        });
+    }
+    if run("tick") {
+        // One tick of the embedded controller, over the measurements of a
+        // recorded 10 s run (all phases, every transition, apex look-ups).
+        let params = Params::pogox();
+        let gains = GainTable::from_csv_path(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/data/gains_pogox.csv"
+        )))
+        .unwrap();
+        let target = Target {
+            h_d: 1.1,
+            v_x: 0.5,
+            v_y: 0.0,
+        };
+        let mut sc = Scenario::new(10.0, target);
+        sc.record = true;
+        let rec = sim::run(&params, params.controller(), gains.gains(), &sc).unwrap();
+        let ms: Vec<Measurement> = rec
+            .samples
+            .iter()
+            .map(|s| Measurement {
+                position: s.plant.position,
+                velocity: s.plant.velocity,
+                contact: s.plant.phase == Phase::Stance,
+                target,
+            })
+            .collect();
+        let mut ctl = Controller::new(params.controller(), gains.gains(), 0.0).unwrap();
+        let mut k = 0;
+        bench("controller_tick", 2000, budget, || {
+            black_box(ctl.tick(black_box(&ms[k])));
+            k = (k + 1) % ms.len();
+        });
+        bench("sim_10s (planar, 200 Hz)", 1, budget, || {
+            let sc = Scenario::new(10.0, target);
+            black_box(sim::run(&params, params.controller(), gains.gains(), &sc).unwrap());
         });
     }
     if run("table") {

@@ -12,6 +12,7 @@
 //! to the flight controller.
 
 #[allow(dead_code)]
+#[rustfmt::skip]
 #[path = "../data/gains_pogox.rs"]
 mod gains_pogox;
 

@@ -103,6 +103,8 @@ impl Params {
             m: self.m,
             g: self.g,
             l0: self.l0,
+            k: self.k,
+            d: self.d,
             f_min: self.f_min,
             f_max: self.f_max,
             gamma: self.gamma,

@@ -5,6 +5,7 @@
 mod common;
 
 #[allow(dead_code)]
+#[rustfmt::skip]
 #[path = "../data/gains_pogox.rs"]
 mod compiled;
 

@@ -23,18 +23,22 @@
 //!
 //! Choices MODEL.md leaves open, made here:
 //!
-//! * Events fall between ticks. The controller assumes each happened half a
-//!   tick before it saw it (touchdown, liftoff); the apex time is
-//!   extrapolated from the vertical velocity (`τ = −zd/g_e` before the tick,
-//!   at most one tick) and the apex height from the ballistic estimate
+//! * Events fall between ticks; the controller places them in the tick
+//!   before it saw them. Touchdown: where the rest-length leg at the
+//!   commanded angle meets the last foothold's level, if that is within the
+//!   tick (the ground has not changed), else half a tick back. Liftoff:
+//!   where the leg force to the estimated foot, `k (l0 − l) − d ld`,
+//!   interpolated between the last stance tick and the first flight tick,
+//!   falls through 0 (so the controller knows `k` and `d`). Apex: `τ =
+//!   −zd/g_e` before the tick (at most one tick), at the ballistic height
 //!   `z + zd²/(2 g_e)`.
-//! * The foothold is estimated at the first contact tick as the rest-length
-//!   leg's foot half a tick back: `p_f = p − v dt/2 + l0 n(θ)`. Its height
-//!   is `z_g`, the ground the next hop's look-up and swing refer to (the
-//!   look-up error this leaves is at most `|zd| dt/2`, under 1 cm).
-//! * Swings start from the angle last commanded (not from `θn` or from a
-//!   measured liftoff angle), so the command is continuous; in the nominal
-//!   hop these are the same angles.
+//! * The foothold is the rest-length leg's foot at the touchdown so placed:
+//!   `p_f = p − v τ + l0 n(θ)`. Its height is `z_g`, the ground the next
+//!   hop's look-up and swing refer to (after a step it is off by at most
+//!   `|zd| dt/2`, under 1 cm at 200 Hz).
+//! * The descent swing starts from the angle last commanded (`θn` at a
+//!   nominal apex); the ascent swing from the leg angle at the estimated
+//!   liftoff, as in the continuous model.
 //! * The lateral plane uses the same table as the sagittal one (the paper's
 //!   decoupled S2S control), with neutral angle 0. This is exact when
 //!   `θn = 0` (the `pogox` preset); in 3-D the descent swing's touchdown
@@ -101,6 +105,10 @@ pub struct Config {
     pub g: f64,
     /// Leg rest length `l0` (m).
     pub l0: f64,
+    /// Leg stiffness `k` (N/m), for the liftoff-time estimate.
+    pub k: f64,
+    /// Leg damping `d` (N·s/m), for the liftoff-time estimate.
+    pub d: f64,
     /// Minimum total thrust `F_min` (N).
     pub f_min: f64,
     /// Maximum total thrust `F_max` (N).
@@ -139,10 +147,12 @@ impl Config {
 
     /// Checks the values a tick relies on.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let rules: [(&'static str, f64, bool, &'static str); 14] = [
+        let rules: [(&'static str, f64, bool, &'static str); 16] = [
             ("m", self.m, self.m > 0.0, "> 0"),
             ("g", self.g, self.g > 0.0, "> 0"),
             ("l0", self.l0, self.l0 > 0.0, "> 0"),
+            ("k", self.k, self.k > 0.0, "> 0"),
+            ("d", self.d, self.d >= 0.0, ">= 0"),
             ("f_min", self.f_min, self.f_min >= 0.0, ">= 0"),
             (
                 "f_min",
@@ -322,6 +332,15 @@ pub struct ApexDecision {
     pub flags: Flags,
 }
 
+/// The leg to the estimated foothold.
+#[derive(Clone, Copy, Debug)]
+struct LegGeometry {
+    /// `(θx, θy)` (rad).
+    angles: [f64; 2],
+    /// Spring-damper force `k (l0 − l) − d ld` (N).
+    force: f64,
+}
+
 /// The controller's state between ticks.
 #[derive(Clone, Copy, Debug)]
 pub struct Controller<'a> {
@@ -339,6 +358,8 @@ pub struct Controller<'a> {
     foot: [f64; 3],
     /// Height of the last foothold (m).
     z_g: f64,
+    /// Leg force at the last stance tick (N), NaN if unknown.
+    stance_force: f64,
     /// Last command.
     last: Command,
     /// Last apex decision.
@@ -381,6 +402,7 @@ impl<'a> Controller<'a> {
             swing: [LegSwing::hold(leg[0]), LegSwing::hold(leg[1])],
             foot: [0.0, 0.0, z_g],
             z_g,
+            stance_force: f64::NAN,
             last,
             apex: None,
             fallback: [None, None],
@@ -458,32 +480,67 @@ impl<'a> Controller<'a> {
     }
 
     /// First contact tick: estimate the foothold, enter stance.
+    ///
+    /// The foot touched down `τ` before this tick, where the rest-length
+    /// leg at the commanded angle met the ground. On the last foothold's
+    /// level that is `τ = (z + l0 n_z − z_g)/zd`; when that lies within
+    /// the tick the ground is taken to be unchanged, otherwise (a step)
+    /// `τ = dt/2`. The foot is then `p − v τ + l0 n`.
     fn touchdown(&mut self, m: &Measurement) {
         let n = foot_direction(self.last.leg);
-        let half = 0.5 * self.dt;
-        for (i, foot) in self.foot.iter_mut().enumerate() {
-            let (p, v, n) = (
-                m.position.get(i).copied().unwrap_or(0.0),
-                m.velocity.get(i).copied().unwrap_or(0.0),
-                n.get(i).copied().unwrap_or(0.0),
-            );
-            *foot = p - v * half + self.config.l0 * n;
+        let [_, _, z] = m.position;
+        let vz = m.velocity[2];
+        let flat = (z + self.config.l0 * n[2] - self.z_g) / vz;
+        let tau = if vz < 0.0 && flat >= 0.0 && flat <= self.dt {
+            flat
+        } else {
+            0.5 * self.dt
+        };
+        for ((foot, (&p, &v)), &n) in self
+            .foot
+            .iter_mut()
+            .zip(m.position.iter().zip(&m.velocity))
+            .zip(&n)
+        {
+            *foot = p - v * tau + self.config.l0 * n;
         }
         self.z_g = self.foot[2];
+        self.stance_force = f64::NAN;
         self.phase = Some(Phase::Stance);
     }
 
-    /// First flight tick after stance: the ascent swing from the last
-    /// commanded angle, half a tick back, with `T_up = c_up zd/g_e`.
+    /// First flight tick after stance: the ascent swing of MODEL.md §3 from
+    /// the liftoff angle at the liftoff time, with `T_up = c_up zd_lo/g_e`.
+    ///
+    /// Liftoff is where the spring-damper force `F_s = k (l0 − l) − d ld`
+    /// of the leg to the estimated foot fell through 0: between the last
+    /// stance tick (`F_s > 0`) and this one, by linear interpolation (half a
+    /// tick back if the two values do not bracket 0). The state there is
+    /// extrapolated back ballistically (`zd_lo = zd + g_e τ`).
     fn liftoff(&mut self, t: f64, m: &Measurement) {
-        let t_lo = t - 0.5 * self.dt;
-        let duration = self.config.c_up * m.velocity[2] / self.g_e;
+        let now = self.leg_geometry(m.position, m.velocity).map(|g| g.force);
+        let back = match now {
+            Some(f) if self.stance_force > 0.0 && f <= 0.0 => {
+                let frac = self.stance_force / (self.stance_force - f);
+                (1.0 - frac).clamp(0.0, 1.0) * self.dt
+            }
+            _ => 0.5 * self.dt,
+        };
+        let mut p_lo = m.position;
+        for (p, &v) in p_lo.iter_mut().zip(&m.velocity) {
+            *p -= v * back;
+        }
+        let theta_lo = self
+            .leg_geometry(p_lo, m.velocity)
+            .map_or(self.last.leg, |g| g.angles);
+        let zd_lo = m.velocity[2] + self.g_e * back;
+        let duration = self.config.c_up * zd_lo / self.g_e;
         self.start_swing(
-            self.last.leg,
+            theta_lo,
             [self.config.theta_n, 0.0],
-            t_lo,
+            t - back,
             duration,
-            self.last.leg,
+            theta_lo,
         );
         self.phase = Some(Phase::Ascent);
     }
@@ -598,24 +655,44 @@ impl<'a> Controller<'a> {
         self.phase = Some(Phase::Descent);
     }
 
-    /// The leg angles in stance, from the estimated foothold (the last
-    /// command if the mass is at the foot).
-    fn stance_leg(&self, m: &Measurement) -> [f64; 2] {
+    /// The leg from the mass at `p` (m) moving at `v` (m/s) to the
+    /// estimated foothold; `None` if the mass is at the foot.
+    fn leg_geometry(&self, p: [f64; 3], v: [f64; 3]) -> Option<LegGeometry> {
         let r = [
-            self.foot[0] - m.position[0],
-            self.foot[1] - m.position[1],
-            self.foot[2] - m.position[2],
+            self.foot[0] - p[0],
+            self.foot[1] - p[1],
+            self.foot[2] - p[2],
         ];
         let l = libm::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
         if !(l > 1e-6 && l.is_finite()) {
-            return self.last.leg;
+            return None;
         }
         let lateral = if self.config.lateral {
             libm::asin((r[1] / l).clamp(-1.0, 1.0))
         } else {
             0.0
         };
-        [libm::asin((r[0] / l).clamp(-1.0, 1.0)), lateral]
+        let rate = -(r[0] * v[0] + r[1] * v[1] + r[2] * v[2]) / l;
+        Some(LegGeometry {
+            angles: [libm::asin((r[0] / l).clamp(-1.0, 1.0)), lateral],
+            force: self.config.k * (self.config.l0 - l) - self.config.d * rate,
+        })
+    }
+
+    /// The leg angles in stance, from the estimated foothold (the last
+    /// command if the mass is at the foot); keeps the leg force for the
+    /// liftoff estimate.
+    fn stance_leg(&mut self, m: &Measurement) -> [f64; 2] {
+        match self.leg_geometry(m.position, m.velocity) {
+            Some(g) => {
+                self.stance_force = g.force;
+                g.angles
+            }
+            None => {
+                self.stance_force = f64::NAN;
+                self.last.leg
+            }
+        }
     }
 
     /// The CLF-QP thrust (N) with `F_ref = F_pre`, the thrust along the
