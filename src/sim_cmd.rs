@@ -30,7 +30,7 @@ pub(crate) struct SimArgs {
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3))]
     dim: u8,
     /// Length of the run (s).
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
     duration: f64,
     /// A forward force pulse FORCE@START+DURATION, e.g. 10N@3s+0.1s (repeatable).
     #[arg(long, value_name = "F@T+D", allow_hyphen_values = true)]
@@ -50,16 +50,16 @@ pub(crate) struct SimArgs {
     lag: f64,
     /// Sensor noise: position sigma (m) [,velocity sigma (m/s), default 10× the
     /// position sigma per second], e.g. 0.005 or 0.005,0.05.
-    #[arg(long, value_name = "POS[,VEL]")]
+    #[arg(long, value_name = "POS[,VEL]", allow_hyphen_values = true)]
     noise: Option<String>,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Controller rate (Hz).
-    #[arg(long, default_value_t = 200.0)]
+    #[arg(long, default_value_t = 200.0, allow_hyphen_values = true)]
     rate: f64,
     /// Touchdown-angle saturation (rad, or degrees with a deg suffix).
-    #[arg(long = "u-max", default_value = "0.35")]
+    #[arg(long = "u-max", default_value = "0.35", allow_hyphen_values = true)]
     u_max: String,
     /// Write the trajectory (one row per tick) as CSV here.
     #[arg(long, value_name = "FILE")]

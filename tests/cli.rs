@@ -772,3 +772,248 @@ fn orbit_text_summary_agrees_with_json() {
         text.stdout
     );
 }
+
+// ---------------------------------------------------------------------------
+// sim
+
+fn gains_csv() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data/gains_pogox.csv")
+        .display()
+        .to_string()
+}
+
+fn sim_dir(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("cli-sim")
+        .join(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The JSON summary has the fields and the very numbers the
+/// library's run gives for the same scenario.
+#[test]
+fn sim_json_matches_the_library_run() {
+    use slipsearch::controller::Target;
+    use slipsearch::sim::{self, Push, Scenario};
+    let table = gains_csv();
+    let run = ok(&[
+        "sim",
+        "--table",
+        &table,
+        "--height",
+        "1.1",
+        "--vel",
+        "0.5",
+        "--duration",
+        "6",
+        "--push",
+        "10N@3s+0.1s",
+        "--json",
+    ]);
+    let json = parse_json(&run);
+    assert_eq!(json["fell"], Value::Bool(false));
+    for key in [
+        "max_compression",
+        "thrust_min",
+        "thrust_max",
+        "impulse",
+        "t_end",
+    ] {
+        assert!(json[key].is_number(), "{key} missing:\n{}", run.stdout);
+    }
+    let p = slipsearch::params::Params::pogox();
+    let mut sc = Scenario::new(
+        6.0,
+        Target {
+            h_d: 1.1,
+            v_x: 0.5,
+            v_y: 0.0,
+        },
+    );
+    sc.pushes.push(Push {
+        force: [10.0, 0.0],
+        start: 3.0,
+        duration: 0.1,
+    });
+    let t = slipsearch::gaintable::GainTable::from_csv_path(Path::new(&table)).unwrap();
+    let lib = sim::run(&p, p.controller(), t.gains(), &sc).unwrap();
+    let apexes = json["apexes"].as_array().unwrap();
+    assert_eq!(apexes.len(), lib.apexes.len());
+    for (a, b) in apexes.iter().zip(&lib.apexes) {
+        for (key, want) in [
+            ("t", b.t),
+            ("x", b.x),
+            ("y", b.y),
+            ("z", b.z),
+            ("vx", b.vx),
+            ("vy", b.vy),
+        ] {
+            assert_eq!(a[key].as_f64().unwrap(), want, "{key}");
+        }
+    }
+    assert_eq!(json["thrust_min"].as_f64().unwrap(), lib.thrust_range[0]);
+    assert_eq!(json["thrust_max"].as_f64().unwrap(), lib.thrust_range[1]);
+    assert_eq!(
+        json["max_compression"].as_f64().unwrap(),
+        lib.max_compression
+    );
+    assert_eq!(json["steps"].as_array().unwrap().len(), lib.decisions.len());
+}
+
+/// Without a table the orbits are solved on the spot: the same run as with
+/// the table up to the orbit solver's tolerance.
+#[test]
+fn sim_without_a_table_solves_its_orbits() {
+    let args = [
+        "sim",
+        "--height",
+        "1.1",
+        "--vel",
+        "0.5",
+        "--duration",
+        "5",
+        "--json",
+    ];
+    let spot = parse_json(&ok(&args));
+    let table = gains_csv();
+    let mut with: Vec<&str> = args.to_vec();
+    with.extend(["--table", &table]);
+    let tabled = parse_json(&ok(&with));
+    let (a, b) = (
+        spot["apexes"].as_array().unwrap(),
+        tabled["apexes"].as_array().unwrap(),
+    );
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(b) {
+        let d = (x["vx"].as_f64().unwrap() - y["vx"].as_f64().unwrap()).abs();
+        assert!(d < 1e-6, "{x} vs {y}");
+    }
+}
+
+#[test]
+fn sim_writes_the_trajectory_and_the_plot() {
+    let dir = sim_dir("out");
+    let csv = dir.join("traj.csv");
+    let svg = dir.join("traj.svg");
+    let png = dir.join("traj.png");
+    let args = |plot: &Path| {
+        vec![
+            "sim".to_string(),
+            "--height".into(),
+            "1.1".into(),
+            "--vel".into(),
+            "0.5".into(),
+            "--duration".into(),
+            "2".into(),
+            "--step".into(),
+            "0.05m@0.8m".into(),
+            "--push".into(),
+            "5N@1s+0.1s".into(),
+            "--out".into(),
+            csv.display().to_string(),
+            "--plot".into(),
+            plot.display().to_string(),
+        ]
+    };
+    ok(&args(&svg));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    assert_eq!(header, slipsearch::sim::output::COLUMNS.join(","));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    // One row per 5 ms tick from 0 to 2 s, and the final state.
+    assert_eq!(rows.len(), 401);
+    let col = |name: &str| header.split(',').position(|c| c == name).unwrap();
+    let last = rows.last().unwrap();
+    assert_eq!(last[col("t")].parse::<f64>().unwrap(), 2.0);
+    let p = slipsearch::params::Params::pogox();
+    let mut phases = std::collections::BTreeSet::new();
+    for r in &rows {
+        assert_eq!(r.len(), header.split(',').count());
+        let f: f64 = r[col("thrust")].parse().unwrap();
+        assert!(f >= p.f_min && f <= p.f_max);
+        phases.insert(r[col("phase")].to_string());
+        let t: f64 = r[col("t")].parse().unwrap();
+        let push: f64 = r[col("push_x")].parse().unwrap();
+        assert_eq!(
+            push,
+            if (1.0..1.1 - 1e-9).contains(&t) {
+                5.0
+            } else {
+                0.0
+            },
+            "t = {t}"
+        );
+    }
+    assert_eq!(phases.len(), 3, "{phases:?}");
+    let svg_text = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg_text.starts_with("<svg") && svg_text.contains("step +0.05 m"));
+    ok(&args(&png));
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+}
+
+#[test]
+fn sim_bad_input_is_refused() {
+    let base = ["sim", "--height", "1.1", "--vel", "0.5", "--duration", "1"];
+    let with = |extra: &[&str]| -> Vec<String> {
+        base.iter().chain(extra).map(|s| s.to_string()).collect()
+    };
+    bad_input(
+        &with(&["--push", "10N@3s"]),
+        &["--push", "FORCE@START+DURATION"],
+    );
+    bad_input(&with(&["--push-y", "10N@3s+0.1s"]), &["--dim 3"]);
+    bad_input(&with(&["--vel-y", "0.3"]), &["--dim 3"]);
+    bad_input(&with(&["--retarget", "0.3,0.2@1"]), &["--dim 3"]);
+    bad_input(&with(&["--retarget", "fast@1"]), &["--retarget"]);
+    bad_input(&with(&["--step", "0.1m"]), &["--step", "RISE@POSITION"]);
+    bad_input(
+        &with(&["--step", "0.1m@1m", "--step", "0.1m@1m"]),
+        &["two steps at x = 1.0"],
+    );
+    bad_input(
+        &with(&["--step", "0.9m@1m"]),
+        &["--height", "highest ground"],
+    );
+    bad_input(&with(&["--lag", "-1"]), &["--lag"]);
+    bad_input(&with(&["--noise", "-0.1"]), &["--noise"]);
+    bad_input(&with(&["--rate", "0"]), &["rate_hz"]);
+    bad_input(&with(&["--u-max", "2"]), &["u_max"]);
+    bad_input(&with(&["--u-max", "wide"]), &["--u-max"]);
+    bad_input(&with(&["--duration", "0"]), &["--duration"]);
+    bad_input(&with(&["--dim", "4"]), &["--dim"]);
+    bad_input(&with(&["--plot", "x.bmp"]), &["unsupported format"]);
+    bad_input(
+        &with(&["--table", "no-such-table.csv"]),
+        &["no-such-table.csv"],
+    );
+    bad_input(&["sim", "--height", "0.3"], &["--height", "l0"]);
+    bad_input(&["sim", "--height", "nan"], &["--height"]);
+}
+
+/// A fall prints its summary and exits 1.
+#[test]
+fn sim_fall_exits_one_with_the_reason() {
+    let run = slip(&[
+        "sim",
+        "--height",
+        "1.1",
+        "--vel",
+        "0.5",
+        "--push",
+        "100N@3s+0.3s",
+        "--json",
+    ]);
+    run.assert_no_panic();
+    assert_eq!(run.code, Some(1), "{}", run.describe());
+    let json = parse_json(&run);
+    assert_eq!(json["fell"], Value::Bool(true));
+    assert!(json["failure"]
+        .as_str()
+        .unwrap()
+        .contains("below the touchdown height"));
+    assert!(run.stderr.contains("the robot fell"));
+}

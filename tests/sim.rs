@@ -437,3 +437,26 @@ fn a_wall_is_a_fall_with_its_reason() {
     assert!(why.contains("riser"), "{why}");
     assert!(r.t_end < 10.0);
 }
+
+/// A push too strong to recover from ends the run as a fall with its
+/// reason (here the push ends a rounding error before a tick, 3.0 + 0.3 ≠
+/// 3.3 in floating point, which once stalled the plant).
+#[test]
+fn an_unrecoverable_push_is_a_fall_not_a_hang() {
+    let p = Params::pogox();
+    let t = table();
+    let mut sc = Scenario::new(10.0, TARGET);
+    sc.pushes.push(Push {
+        force: [100.0, 0.0],
+        start: 3.0,
+        duration: 0.3,
+    });
+    let r = sim::run(&p, p.controller(), t.gains(), &sc).unwrap();
+    assert!(r.fell);
+    let why = r.failure.unwrap();
+    assert!(
+        matches!(why, sim::SimError::ApexBelowTouchdown { .. }),
+        "{why}"
+    );
+    assert!(r.t_end > 3.0 && r.t_end < 4.0);
+}

@@ -48,6 +48,10 @@ mod ix {
 /// Most time one phase may last (s), as in the map (MODEL.md §3).
 const PHASE_TIMEOUT: f64 = 10.0;
 
+/// Most plant events in one call of [`SlipPlant::advance`] (one tick or
+/// less) before the hop counts as collapsed.
+const MAX_EVENTS_PER_ADVANCE: usize = 64;
+
 /// A sentinel edge position for a ground segment that does not end (m).
 const FAR: f64 = 1e300;
 
@@ -80,6 +84,8 @@ pub struct SlipPlant {
     t: f64,
     mode: Mode,
     phase_start: f64,
+    /// Ground level of the last foothold (m).
+    foothold_level: f64,
     solver: Dopri5,
 }
 
@@ -260,10 +266,14 @@ impl SlipPlant {
             t: 0.0,
             mode: Mode::Flight(Flight::Ascent),
             phase_start: 0.0,
+            foothold_level: 0.0,
             solver: Dopri5::new(opts),
         };
         // Start at the apex: descent over the ground under the foot.
         plant.mode = Mode::Flight(plant.descent());
+        if let Mode::Flight(Flight::Descent { level, .. }) = plant.mode {
+            plant.foothold_level = level;
+        }
         plant
     }
 
@@ -398,6 +408,7 @@ impl SlipPlant {
             level,
         ];
         self.mode = Mode::Stance { foot };
+        self.foothold_level = level;
         self.phase_start = self.t;
         events.push(PlantEvent::Touchdown {
             t: self.t,
@@ -422,9 +433,15 @@ impl SlipPlant {
             self.y[ix::THETA] = cmd.leg[0];
             self.y[ix::THETA + 1] = cmd.leg[1];
         }
+        let start_events = events.len();
         loop {
             if self.t - self.phase_start > PHASE_TIMEOUT {
                 return Err(SimError::PhaseTimeout { t: self.t });
+            }
+            // A collapsed hop alternates touchdown and liftoff without
+            // moving on; no real hop has this many events in one tick.
+            if events.len() - start_events > MAX_EVENTS_PER_ADVANCE {
+                return Err(SimError::Collapsed { t: self.t });
             }
             if let Mode::Flight(Flight::Descent { level, .. }) = self.mode {
                 if self.clearance() <= 0.0 {
@@ -446,7 +463,7 @@ impl SlipPlant {
                         .solver
                         .solve(&sys, self.t, self.y, span, &mut ())
                         .map_err(|source| SimError::Integrate { t: self.t, source })?;
-                    (self.t, self.y) = (out.t, out.y);
+                    self.take(&out, t_end);
                     match (flight, out.stop) {
                         (_, Stop::End) => {}
                         (Flight::Ascent, Stop::Event(_)) => {
@@ -474,7 +491,7 @@ impl SlipPlant {
                         .solve(&sys, self.t, self.y, span, &mut peaks)
                         .map_err(|source| SimError::Integrate { t: self.t, source })?;
                     let min_length = peaks.min_length.min(sys.leg(&out.y).length);
-                    (self.t, self.y) = (out.t, out.y);
+                    self.take(&out, t_end);
                     events.push(PlantEvent::Compression {
                         compression: p.l0 - min_length,
                     });
@@ -513,8 +530,21 @@ impl SlipPlant {
         }
     }
 
-    /// Into descent (from the apex, or onto a new ground segment); a foot
-    /// already below the segment's level has struck its riser.
+    /// Takes the state an integration reached. Reaching `t_end` within the
+    /// integrator's smallest step counts as reaching it (a push edge a
+    /// rounding error before a tick leaves such a sliver).
+    fn take(&mut self, out: &crate::integrate::Outcome<N>, t_end: f64) {
+        self.y = out.y;
+        self.t = match out.stop {
+            Stop::End => t_end,
+            Stop::Event(_) => out.t,
+        };
+    }
+
+    /// Into descent (from the apex, or onto a new ground segment). A foot
+    /// already below the level at the apex means the apex is below the
+    /// touchdown height (MODEL.md §3: a failure); onto a new segment, the
+    /// foot has struck the step's riser.
     fn enter_descent(&mut self) -> Result<(), SimError> {
         let was_descending = matches!(self.mode, Mode::Flight(Flight::Descent { .. }));
         if !was_descending {
@@ -522,11 +552,34 @@ impl SlipPlant {
         }
         self.mode = Mode::Flight(self.descent());
         let clearance = self.clearance();
+        let n = leg_direction(&self.y);
+        let foot = [
+            self.y[ix::P] + self.params.l0 * n[0],
+            self.y[ix::P + 2] + self.params.l0 * n[2],
+        ];
+        let Mode::Flight(Flight::Descent { x_lo, x_hi, .. }) = self.mode else {
+            return Ok(());
+        };
+        // Over a higher segment than the last foothold, with the foot above
+        // that foothold's level: the swing crossed a riser on the way up.
+        let climbed = !was_descending && foot[1] >= self.foothold_level;
+        if clearance < 0.0 && !was_descending && !climbed {
+            return Err(SimError::ApexBelowTouchdown {
+                t: self.t,
+                z: self.y[ix::P + 2],
+                depth: -clearance,
+            });
+        }
         if clearance < 0.0 {
-            let n = leg_direction(&self.y);
+            // The edge the foot went over.
+            let edge = if (foot[0] - x_lo).abs() <= (foot[0] - x_hi).abs() {
+                x_lo
+            } else {
+                x_hi
+            };
             return Err(SimError::RiserStrike {
                 t: self.t,
-                x: self.y[ix::P] + self.params.l0 * n[0],
+                x: edge,
                 depth: -clearance,
             });
         }
