@@ -50,6 +50,7 @@
 //! ```
 
 pub mod canonical;
+pub mod design;
 pub mod export;
 pub mod gaintable;
 pub mod grid;
@@ -60,6 +61,7 @@ pub mod orbit;
 pub mod params;
 pub mod plot;
 pub mod report;
+pub mod roots;
 pub mod s2s;
 pub mod swing;
 pub mod table;
