@@ -193,6 +193,12 @@ fn invalid(field: &'static str, value: f64, rule: impl Into<String>) -> DesignEr
     }
 }
 
+/// A derived number for a message, rounded to 12 significant digits so
+/// that `2.5 · 9.81` reads `24.525`.
+fn short(x: f64) -> f64 {
+    format!("{x:.11e}").parse::<f64>().unwrap_or(x)
+}
+
 fn check(field: &'static str, value: f64, ok: bool, rule: &str) -> Result<(), DesignError> {
     if !value.is_finite() {
         Err(invalid(field, value, "must be finite"))
@@ -554,8 +560,9 @@ impl VerticalHop {
             self.f_lo,
             self.f_lo >= 0.0 && self.f_lo < weight,
             &format!(
-                "the descending thrust must be in [0, m g) = [0, {weight:?}) N, or the mass \
-                 does not come down"
+                "the descending thrust must be in [0, m g) = [0, {:?}) N, or the mass \
+                 does not come down",
+                short(weight)
             ),
         )
     }
@@ -621,7 +628,10 @@ impl VerticalHop {
         )?;
         let weight = self.weight();
         if f_hi >= weight {
-            return Err(DesignError::FliesAway { f_hi, weight });
+            return Err(DesignError::FliesAway {
+                f_hi,
+                weight: short(weight),
+            });
         }
         let (t_descent, zd_td, t_compression, z_bottom, loss_down) = self.down(h)?;
         self.up(
@@ -753,7 +763,11 @@ impl VerticalHop {
                 Err(e) => e.to_string(),
                 Ok(hop) => format!("at F_hi = {lo:?} N the apex is still only {:?} m", hop.apex),
             };
-            return Err(DesignError::Unsustainable { h, weight, why });
+            return Err(DesignError::Unsustainable {
+                h,
+                weight: short(weight),
+                why,
+            });
         };
         let f_hi = brent(residual, a, b, fa, fb, 0.0)?;
         let f_hi = if f_hi < self.f_lo { self.f_lo } else { f_hi };

@@ -66,4 +66,5 @@ pub mod s2s;
 pub mod swing;
 pub mod table;
 pub mod thrust;
+pub mod thrust_bounds;
 pub mod trajectory;

@@ -3,6 +3,7 @@
 //! model that failed, 2 bad input.
 
 use clap::{Args, Parser, Subcommand};
+use slipsearch::design::{self, DesignError, SweepSpec, VerticalHop};
 use slipsearch::export;
 use slipsearch::gaintable::GainTable;
 use slipsearch::grid::{Axis, Grid};
@@ -13,6 +14,7 @@ use slipsearch::plot::{self, Format};
 use slipsearch::report::{MapSummary, OrbitSummary};
 use slipsearch::s2s;
 use slipsearch::table::{self, AtomicFile, Job, Progress, Shard};
+use slipsearch::thrust_bounds::{self, Airframe, BoundsError, Moment};
 use slipsearch::trajectory;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -129,11 +131,99 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
     },
+    /// Vertical hopping design analysis (paper Fig. 5 a, b): the bang-bang
+    /// thrust a periodic vertical hop needs, over stiffness, mass and apex
+    /// height. Without a subcommand, runs the sweep.
+    #[command(args_conflicts_with_subcommands = true)]
+    Design {
+        #[command(subcommand)]
+        action: Option<DesignAction>,
+        #[command(flatten)]
+        sweep: SweepArgs,
+    },
+    /// The least and greatest total thrust that still realise a body
+    /// moment, from the rotor limits of an X quadrotor (paper §II-D), the
+    /// greatest capped at r m g.
+    ThrustBounds {
+        /// Roll moment about body x (N·m), positive rolling the right side
+        /// down (FRD).
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+        roll: f64,
+        /// Pitch moment about body y (N·m), positive nose up.
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+        pitch: f64,
+        /// Yaw moment about body z (N·m), positive nose right.
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+        yaw: f64,
+        /// Arm length, centre to rotor (m) [PogoX: 0.165].
+        #[arg(long, allow_hyphen_values = true)]
+        arm: Option<f64>,
+        /// Least thrust of one rotor (N) [PogoX: 0].
+        #[arg(long, allow_hyphen_values = true)]
+        rotor_min: Option<f64>,
+        /// Greatest thrust of one rotor (N) [PogoX: 10].
+        #[arg(long, allow_hyphen_values = true)]
+        rotor_max: Option<f64>,
+        /// Yaw-moment coefficient: rotor drag torque per thrust (m)
+        /// [PogoX: 0.016].
+        #[arg(long, allow_hyphen_values = true)]
+        c_tau: Option<f64>,
+        #[command(flatten)]
+        model: ModelArgs,
+    },
     /// Print the effective parameters as a TOML file that --params reads.
     Params {
         #[command(flatten)]
         model: ParamArgs,
     },
+}
+
+#[derive(Subcommand)]
+enum DesignAction {
+    /// The smallest ascending thrust F_hi that sustains one periodic apex.
+    Thrust {
+        /// Apex height h (m), above the leg length l0.
+        #[arg(long, allow_hyphen_values = true)]
+        height: f64,
+        /// Mass m (kg) (default: the parameter m).
+        #[arg(long, allow_hyphen_values = true)]
+        mass: Option<f64>,
+        /// Thrust while descending F_lo (N).
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+        f_lo: f64,
+        #[command(flatten)]
+        model: ModelArgs,
+    },
+}
+
+#[derive(Args)]
+struct SweepArgs {
+    /// Write the sweep as CSV here (atomically: FILE.partial, then renamed).
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Draw both panels to FILE (.svg or .png).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    /// Leg stiffnesses k (N/m) of both panels: START:STOP:STEP or a list.
+    #[arg(long, default_value = "2000:10000:2000", allow_hyphen_values = true)]
+    stiffness: String,
+    /// Masses (kg) of panel (a): START:STOP:STEP or a list.
+    #[arg(long, default_value = "1:5:1", allow_hyphen_values = true)]
+    masses: String,
+    /// Apex height (m) of panel (a).
+    #[arg(long, default_value_t = 1.3, allow_hyphen_values = true)]
+    height: f64,
+    /// Apex heights (m) of panel (b): START:STOP:STEP or a list.
+    #[arg(long, default_value = "0.5:2.0:0.1", allow_hyphen_values = true)]
+    heights: String,
+    /// Mass (kg) of panel (b) (default: the parameter m).
+    #[arg(long, allow_hyphen_values = true)]
+    mass: Option<f64>,
+    /// Thrust while descending F_lo (N).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    f_lo: f64,
+    #[command(flatten)]
+    model: ModelArgs,
 }
 
 #[derive(Args)]
@@ -276,8 +366,334 @@ fn print_json<T: serde::Serialize>(value: &T) -> Result<(), Failure> {
     emit("\n")
 }
 
+/// A design error as a command-line failure: bad input names the option
+/// it came from (exit 2); an infeasible hop exits 1.
+fn design_failure(e: DesignError) -> Failure {
+    if !e.is_input() {
+        return Failure::Solve(e.to_string());
+    }
+    let flag = match &e {
+        DesignError::Invalid { field, .. } => match *field {
+            "m" | "mass" => "--mass",
+            "f_lo" => "--f-lo",
+            "height" => "--height",
+            "heights" => "--heights",
+            "masses" => "--masses",
+            "stiffness" => "--stiffness",
+            _ => "parameters",
+        },
+        _ => "--height",
+    };
+    Failure::Input(format!("{flag}: {e}"))
+}
+
+fn bounds_failure(e: BoundsError) -> Failure {
+    match &e {
+        BoundsError::Invalid { field, .. } => {
+            Failure::Input(format!("--{}: {e}", field.replace('_', "-")))
+        }
+        _ => Failure::Solve(e.to_string()),
+    }
+}
+
+/// `x` to 4 significant decimals for a table, `-` for none.
+fn cell(x: Option<f64>) -> String {
+    x.map_or_else(|| "-".to_owned(), |v| format!("{v:.4}"))
+}
+
+/// The sweep as two text tables, one per panel.
+fn design_text(hopper: &VerticalHop, spec: &SweepSpec, points: &[design::SweepPoint]) -> String {
+    use design::Panel;
+    let find = |panel: Panel, k: f64, m: f64, h: f64| {
+        points
+            .iter()
+            .find(|p| p.panel == panel && p.k == k && p.m == m && p.h == h)
+            .and_then(|p| p.outcome.as_ref().ok())
+            .map(|(need, _)| need)
+    };
+    let mut out = format!(
+        "vertical hopping design (MODEL.md §10): g = {} m/s², d = {} N·s/m, l0 = {} m, F_lo = {} N\n",
+        hopper.g, hopper.d, hopper.l0, hopper.f_lo
+    );
+    out += &format!(
+        "(a) smallest F_hi (N) for a periodic {} m apex\n  {:>10}",
+        spec.height_a, "k (N/m)"
+    );
+    for m in &spec.masses {
+        out += &format!("  {:>10}", format!("m = {m} kg"));
+    }
+    out += "\n";
+    for &k in &spec.stiffness {
+        out += &format!("  {k:>10}");
+        for &m in &spec.masses {
+            out += &format!(
+                "  {:>10}",
+                cell(find(Panel::A, k, m, spec.height_a).map(|n| n.f_hi))
+            );
+        }
+        out += "\n";
+    }
+    out += &format!(
+        "(b) TWR = F_hi/(m g) at m = {} kg\n  {:>10}",
+        spec.mass_b, "h (m)"
+    );
+    for k in &spec.stiffness {
+        out += &format!("  {:>10}", format!("k = {k}"));
+    }
+    out += "\n";
+    for &h in &spec.heights {
+        out += &format!("  {h:>10}");
+        for &k in &spec.stiffness {
+            out += &format!(
+                "  {:>10}",
+                cell(find(Panel::B, k, spec.mass_b, h).map(|n| n.twr))
+            );
+        }
+        out += "\n";
+    }
+    out
+}
+
+fn run_design_sweep(args: SweepArgs) -> Result<ExitCode, Failure> {
+    let p = params(&args.model.params)?;
+    if let Some(path) = &args.plot {
+        Format::from_path(path).map_err(|e| Failure::Input(e.to_string()))?;
+    }
+    if let (Some(out), Some(plot)) = (&args.out, &args.plot) {
+        if out == plot {
+            return Err(Failure::Input(format!(
+                "--out and --plot both name {}: give each its own file",
+                out.display()
+            )));
+        }
+    }
+    let input = |e: slipsearch::grid::GridError| Failure::Input(e.to_string());
+    let spec = SweepSpec {
+        stiffness: Axis::parse("stiffness", &args.stiffness)
+            .map_err(input)?
+            .values,
+        masses: Axis::parse("masses", &args.masses).map_err(input)?.values,
+        height_a: finite("height", args.height)?,
+        heights: Axis::parse("heights", &args.heights).map_err(input)?.values,
+        mass_b: finite("mass", args.mass.unwrap_or(p.m))?,
+    };
+    let hopper = VerticalHop {
+        f_lo: finite("f-lo", args.f_lo)?,
+        ..VerticalHop::from_params(&p)
+    };
+    // Check F_lo against every mass it will meet, naming the option.
+    for m in spec.masses.iter().chain([&spec.mass_b]) {
+        if *m > 0.0 {
+            VerticalHop { m: *m, ..hopper }
+                .validate()
+                .map_err(design_failure)?;
+        }
+    }
+    // The CSV is created before any work, so an unwritable place fails at
+    // once with nothing written.
+    let mut csv = match &args.out {
+        Some(path) => Some(AtomicFile::create(path).map_err(|e| Failure::Input(e.to_string()))?),
+        None => None,
+    };
+    let points = design::sweep(&hopper, &spec).map_err(design_failure)?;
+    if let Some(file) = csv.as_mut() {
+        let io = |e: table::TableWriteError| Failure::Solve(e.to_string());
+        file.line(design::CSV_HEADER).map_err(io)?;
+        for point in &points {
+            file.line(&design::csv_row(point)).map_err(io)?;
+        }
+    }
+    if let (Some(file), Some(path)) = (csv, &args.out) {
+        file.commit().map_err(|e| Failure::Solve(e.to_string()))?;
+        eprintln!("wrote {}", path.display());
+    }
+    if let Some(path) = &args.plot {
+        plot::plot_design(&points, &spec, &hopper, path).map_err(|e| match e {
+            plot::PlotError::Io { .. } | plot::PlotError::Format { .. } => {
+                Failure::Input(e.to_string())
+            }
+            _ => Failure::Solve(e.to_string()),
+        })?;
+        eprintln!("wrote {}", path.display());
+    }
+    if args.model.json {
+        /// What every point shares (`k` and `m` vary over the sweep).
+        #[derive(serde::Serialize)]
+        struct Shared {
+            g: f64,
+            d: f64,
+            l0: f64,
+            f_lo: f64,
+        }
+        #[derive(serde::Serialize)]
+        struct SweepJson<'a> {
+            model: Shared,
+            spec: &'a SweepSpec,
+            points: Vec<design::PointSummary>,
+        }
+        print_json(&SweepJson {
+            model: Shared {
+                g: hopper.g,
+                d: hopper.d,
+                l0: hopper.l0,
+                f_lo: hopper.f_lo,
+            },
+            spec: &spec,
+            points: points.iter().map(design::PointSummary::from).collect(),
+        })?;
+    } else {
+        emit(&design_text(&hopper, &spec, &points))?;
+    }
+    let failed: Vec<_> = points.iter().filter(|p| p.outcome.is_err()).collect();
+    if !failed.is_empty() {
+        eprintln!(
+            "warning: {} of {} points are infeasible:",
+            failed.len(),
+            points.len()
+        );
+        for p in failed.iter().take(5) {
+            if let Err(e) = &p.outcome {
+                eprintln!("  k = {} N/m, m = {} kg, h = {} m: {e}", p.k, p.m, p.h);
+            }
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 fn run(command: Command) -> Result<ExitCode, Failure> {
     match command {
+        Command::Design {
+            action: None,
+            sweep,
+        } => run_design_sweep(sweep),
+        Command::Design {
+            action:
+                Some(DesignAction::Thrust {
+                    height,
+                    mass,
+                    f_lo,
+                    model,
+                }),
+            ..
+        } => {
+            let p = params(&model.params)?;
+            let hopper = VerticalHop {
+                m: finite("mass", mass.unwrap_or(p.m))?,
+                f_lo: finite("f-lo", f_lo)?,
+                ..VerticalHop::from_params(&p)
+            };
+            let h = finite("height", height)?;
+            let need = hopper.thrust_for_apex(h).map_err(design_failure)?;
+            if model.json {
+                print_json(&need)?;
+            } else {
+                let hop = hopper.hop(h, need.f_hi).map_err(design_failure)?;
+                emit(&format!(
+                    "periodic vertical hop to h = {h} m: m = {} kg, k = {} N/m, d = {} N·s/m, F_lo = {} N\n\
+                     \x20 F_hi = {:.6} N   TWR = F_hi/(m g) = {:.6}\n\
+                     \x20 stance {:.4} s (compression {:.4} s, extension {:.4} s), flight {:.4} s\n\
+                     \x20 max compression {:.4} m{}, compression at liftoff {:.4} m\n\
+                     \x20 thrust work {:.4} J = damper {:.4} J + leg spring {:.4} J\n",
+                    hopper.m,
+                    hopper.k,
+                    hopper.d,
+                    hopper.f_lo,
+                    need.f_hi,
+                    need.twr,
+                    hop.t_stance(),
+                    hop.t_compression,
+                    hop.t_extension,
+                    hop.t_descent + hop.t_ascent,
+                    hop.max_compression,
+                    if hop.max_compression > p.s_max {
+                        format!(" (beyond the stroke limit s_max = {} m)", p.s_max)
+                    } else {
+                        String::new()
+                    },
+                    hop.s_lo,
+                    hop.thrust_work,
+                    hop.damper_loss,
+                    hop.spring_loss,
+                ))?;
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::ThrustBounds {
+            roll,
+            pitch,
+            yaw,
+            arm,
+            rotor_min,
+            rotor_max,
+            c_tau,
+            model,
+        } => {
+            let p = params(&model.params)?;
+            let base = Airframe::pogox();
+            let frame = Airframe {
+                arm: arm.unwrap_or(base.arm),
+                rotor_min: rotor_min.unwrap_or(base.rotor_min),
+                rotor_max: rotor_max.unwrap_or(base.rotor_max),
+                c_tau: c_tau.unwrap_or(base.c_tau),
+            };
+            let moment = Moment { roll, pitch, yaw };
+            let cap = thrust_bounds::twr_cap(&p);
+            let b =
+                thrust_bounds::thrust_bounds(&frame, &moment, Some(cap)).map_err(bounds_failure)?;
+            if model.json {
+                #[derive(serde::Serialize)]
+                struct BoundsJson<'a> {
+                    f_min: f64,
+                    f_max: f64,
+                    f_max_uncapped: f64,
+                    cap: f64,
+                    twr: f64,
+                    rotors_at_f_min: [f64; 4],
+                    rotors_at_f_max: [f64; 4],
+                    moment: &'a Moment,
+                    airframe: &'a Airframe,
+                }
+                print_json(&BoundsJson {
+                    f_min: b.f_min,
+                    f_max: b.f_max,
+                    f_max_uncapped: b.f_max_uncapped,
+                    cap,
+                    twr: p.twr(),
+                    rotors_at_f_min: b.rotors_at_f_min,
+                    rotors_at_f_max: b.rotors_at_f_max,
+                    moment: &moment,
+                    airframe: &frame,
+                })?;
+            } else {
+                let rotors = |f: &[f64; 4]| {
+                    f.iter()
+                        .map(|x| format!("{x:.4}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                };
+                emit(&format!(
+                    "total thrust bounds for roll {roll} N·m, pitch {pitch} N·m, yaw {yaw} N·m\n\
+                     (X quadrotor: arm {} m, rotors {} to {} N, c_tau {} m; cap r m g = {cap:.4} N, r = {:.4})\n\
+                     \x20 F_t min = {:.6} N   rotors 1-4 [{}] N\n\
+                     \x20 F_t max = {:.6} N   rotors 1-4 [{}] N{}\n",
+                    frame.arm,
+                    frame.rotor_min,
+                    frame.rotor_max,
+                    frame.c_tau,
+                    p.twr(),
+                    b.f_min,
+                    rotors(&b.rotors_at_f_min),
+                    b.f_max,
+                    rotors(&b.rotors_at_f_max),
+                    if b.f_max < b.f_max_uncapped {
+                        format!(" (capped; the rotors allow {:.6} N)", b.f_max_uncapped)
+                    } else {
+                        String::new()
+                    },
+                ))?;
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Table {
             heights,
             vels,

@@ -601,3 +601,137 @@ fn infeasible_hops_are_typed_errors() {
     assert!(matches!(e, DesignError::NoBottom { .. }), "{e}");
     assert!(!e.is_input());
 }
+
+// ---------------------------------------------------------------------
+// Command line
+// ---------------------------------------------------------------------
+
+/// Runs the binary: exit code, stdout, stderr; never a panic.
+fn run(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_slipsearch"))
+        .args(args)
+        .output()
+        .expect("cannot start the slipsearch binary");
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    assert_ne!(out.status.code(), Some(101), "{args:?}: {stderr}");
+    (
+        out.status.code(),
+        String::from_utf8(out.stdout).unwrap(),
+        stderr,
+    )
+}
+
+/// A number printed in JSON, read with Rust's correctly rounded parser.
+fn json_number(json: &str, key: &str) -> f64 {
+    let at = json
+        .find(&format!("\"{key}\": "))
+        .unwrap_or_else(|| panic!("{key}: {json}"));
+    let rest = &json[at + key.len() + 4..];
+    let end = rest.find([',', '\n', '}']).unwrap();
+    rest[..end].trim().parse().unwrap()
+}
+
+#[test]
+fn cli_thrust_json_is_the_periodic_thrust() {
+    let (code, stdout, stderr) = run(&[
+        "design", "thrust", "--height", "1.3", "--mass", "2.5", "--set", "k=6000", "--json",
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    assert_eq!(keys, ["f_hi", "twr"]);
+    let (f_hi, twr) = (json_number(&stdout, "f_hi"), json_number(&stdout, "twr"));
+    // The printed thrust makes the hop periodic, and its ratio is F/(m g).
+    let hop = VerticalHop {
+        k: 6000.0,
+        ..pogox()
+    };
+    assert!((hop.apex_after(1.3, f_hi).unwrap() - 1.3).abs() <= 1e-9);
+    assert_eq!(twr, f_hi / (2.5 * 9.81));
+    // A little less thrust falls short.
+    assert!(hop.apex_after(1.3, f_hi * (1.0 - 1e-6)).unwrap() < 1.3);
+}
+
+#[test]
+fn cli_sweep_writes_the_csv_and_the_plot() {
+    let dir = std::env::temp_dir().join(format!("slipsearch-design-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("design.csv");
+    let svg = dir.join("design.svg");
+    let (code, stdout, stderr) = run(&[
+        "design",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+        "--heights",
+        "0.5:2.0:0.5",
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(stdout.contains("(a) smallest F_hi"), "{stdout}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(slipsearch::design::CSV_HEADER));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 5 * 5 + 5 * 4);
+    // Each row's thrust is periodic for its own (k, m, h).
+    for r in &rows {
+        let [k, m, h, f_hi]: [f64; 4] = core::array::from_fn(|i| r[i + 1].parse().unwrap());
+        let hop = VerticalHop { k, m, ..pogox() };
+        assert!(
+            (hop.apex_after(h, f_hi).unwrap() - h).abs() <= 1e-9,
+            "{r:?}"
+        );
+    }
+    let picture = std::fs::read_to_string(&svg).unwrap();
+    assert!(picture.starts_with("<svg") && picture.contains("(a) F_hi"));
+    // The first colour (#1F77B4) is m = 1 kg in (a) and k = 2000 N/m in
+    // (b): one polyline each plus its legend sample, and a dot per point
+    // (5 stiffnesses in (a), 4 heights in (b)).
+    let first = |tag: &str| {
+        picture
+            .split('<')
+            .filter(|e| e.starts_with(tag) && e.contains("#1F77B4"))
+            .count()
+    };
+    assert_eq!(first("polyline"), 2 + 2);
+    assert_eq!(first("circle"), 5 + 4);
+    assert!(!dir.join("design.csv.partial").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn cli_bad_input_names_the_parameter() {
+    for (args, needle) in [
+        (vec!["design", "thrust", "--height", "0.2"], "--height"),
+        (vec!["design", "thrust", "--height", "nan"], "--height"),
+        (
+            vec!["design", "thrust", "--height", "1.3", "--mass", "-1"],
+            "--mass",
+        ),
+        (
+            vec!["design", "thrust", "--height", "1.3", "--f-lo", "30"],
+            "--f-lo",
+        ),
+        (
+            vec!["design", "thrust", "--height", "1.3", "--set", "d=-1"],
+            "`d`",
+        ),
+        (
+            vec!["design", "thrust", "--height", "1.3", "--set", "k=0"],
+            "`k`",
+        ),
+        (vec!["design", "thrust"], "--height"),
+        (vec!["design", "--masses", "0:2:1"], "--masses"),
+        (vec!["design", "--stiffness", "-5"], "--stiffness"),
+        (vec!["design", "--heights", "0.1,1.0"], "--heights"),
+        (vec!["design", "--mass", "0"], "--mass"),
+        (vec!["design", "--plot", "design.pdf"], ".pdf"),
+    ] {
+        let (code, stdout, stderr) = run(&args);
+        assert_eq!(code, Some(2), "{args:?}: {stderr}");
+        assert!(stdout.is_empty(), "{args:?}: printed {stdout}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+    }
+}
