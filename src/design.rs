@@ -921,22 +921,25 @@ pub fn sweep(base: &VerticalHop, spec: &SweepSpec) -> Result<Vec<SweepPoint>, De
 }
 
 /// The CSV header of a sweep.
-pub const CSV_HEADER: &str = "panel,k,m,h,f_hi,twr,max_compression,s_lo,t_stance,error";
+pub const CSV_HEADER: &str = "panel,k,m,h,f_hi,twr,max_compression,stroke_ok,s_lo,t_stance,error";
 
 /// One CSV row (floats in their shortest round-trip form; empty numbers and
-/// the reason for an infeasible point).
-pub fn csv_row(p: &SweepPoint) -> String {
+/// the reason for an infeasible point). `stroke_ok` says whether the
+/// largest compression stays within the stroke limit `s_max` (m); the
+/// design analysis itself does not limit the stroke (as in the paper).
+pub fn csv_row(p: &SweepPoint, s_max: f64) -> String {
     let head = format!("{},{:?},{:?},{:?}", p.panel.name(), p.k, p.m, p.h);
     match &p.outcome {
         Ok((need, hop)) => format!(
-            "{head},{:?},{:?},{:?},{:?},{:?},",
+            "{head},{:?},{:?},{:?},{},{:?},{:?},",
             need.f_hi,
             need.twr,
             hop.max_compression,
+            hop.max_compression <= s_max,
             hop.s_lo,
             hop.t_stance()
         ),
-        Err(e) => format!("{head},,,,,,\"{}\"", e.to_string().replace('"', "'")),
+        Err(e) => format!("{head},,,,,,,\"{}\"", e.to_string().replace('"', "'")),
     }
 }
 
@@ -957,6 +960,8 @@ pub struct PointSummary {
     pub twr: Option<f64>,
     /// Largest compression (m).
     pub max_compression: Option<f64>,
+    /// Whether the largest compression is within the stroke limit.
+    pub stroke_ok: Option<bool>,
     /// Compression at liftoff (m).
     pub s_lo: Option<f64>,
     /// Stance time (s).
@@ -965,8 +970,9 @@ pub struct PointSummary {
     pub error: Option<String>,
 }
 
-impl From<&SweepPoint> for PointSummary {
-    fn from(p: &SweepPoint) -> PointSummary {
+impl PointSummary {
+    /// The summary of `p`, its stroke checked against `s_max` (m).
+    pub fn new(p: &SweepPoint, s_max: f64) -> PointSummary {
         let ok = p.outcome.as_ref().ok();
         PointSummary {
             panel: p.panel,
@@ -976,6 +982,7 @@ impl From<&SweepPoint> for PointSummary {
             f_hi: ok.map(|(n, _)| n.f_hi),
             twr: ok.map(|(n, _)| n.twr),
             max_compression: ok.map(|(_, h)| h.max_compression),
+            stroke_ok: ok.map(|(_, h)| h.max_compression <= s_max),
             s_lo: ok.map(|(_, h)| h.s_lo),
             t_stance: ok.map(|(_, h)| h.t_stance()),
             error: p.outcome.as_ref().err().map(|e| e.to_string()),

@@ -28,8 +28,9 @@
 //!   bilinear look-up of `(u*, K, A, B)` the controller makes at each apex.
 //! * [`export`]: a loaded gain table as Rust, C or JSON source for the
 //!   embedded controller.
-//! * [`plot`]: the gain table as heatmaps and one hop in the style of the
-//!   paper's Fig. 4, as SVG or PNG with an embedded font.
+//! * [`plot`]: the gain table as heatmaps, one hop in the style of the
+//!   paper's Fig. 4 and the design sweep of its Fig. 5 (a, b), as SVG or
+//!   PNG with an embedded font.
 //!
 //! ```
 //! use slipsearch::map::PoincareMap;
@@ -46,6 +47,28 @@
 //! // Open-loop unstable, made deadbeat by K = −A/B.
 //! assert!(lin.a > 1.0);
 //! assert!((lin.a + lin.b * lin.k).abs() < 1e-12);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! Beside the pipeline, two design tools of the paper:
+//!
+//! * [`design`]: vertical hopping with bang-bang thrust in closed form
+//!   (MODEL.md §10, Fig. 5 a, b): the ascending thrust a periodic apex
+//!   needs, over stiffness, mass and apex height; events and the periodic
+//!   thrust by [`roots`], Brent's bracketed root finder.
+//! * [`thrust_bounds`]: the least and greatest total thrust of the X
+//!   quadrotor that still realise a body moment (paper §II-D), the linear
+//!   program solved exactly through the structure of the allocation matrix.
+//!
+//! ```
+//! use slipsearch::design::VerticalHop;
+//! use slipsearch::params::Params;
+//!
+//! // The pogox hopper (d = 15 N·s/m, F_lo = 0): thrust for a 1.3 m apex.
+//! let hopper = VerticalHop::from_params(&Params::pogox());
+//! let need = hopper.thrust_for_apex(1.3)?;
+//! assert!((hopper.apex_after(1.3, need.f_hi)? - 1.3).abs() < 1e-9);
+//! assert!(need.twr < 1.0);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 

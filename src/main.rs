@@ -500,7 +500,7 @@ fn run_design_sweep(args: SweepArgs) -> Result<ExitCode, Failure> {
         let io = |e: table::TableWriteError| Failure::Solve(e.to_string());
         file.line(design::CSV_HEADER).map_err(io)?;
         for point in &points {
-            file.line(&design::csv_row(point)).map_err(io)?;
+            file.line(&design::csv_row(point, p.s_max)).map_err(io)?;
         }
     }
     if let (Some(file), Some(path)) = (csv, &args.out) {
@@ -539,10 +539,23 @@ fn run_design_sweep(args: SweepArgs) -> Result<ExitCode, Failure> {
                 f_lo: hopper.f_lo,
             },
             spec: &spec,
-            points: points.iter().map(design::PointSummary::from).collect(),
+            points: points
+                .iter()
+                .map(|pt| design::PointSummary::new(pt, p.s_max))
+                .collect(),
         })?;
     } else {
         emit(&design_text(&hopper, &spec, &points))?;
+        let beyond = points
+            .iter()
+            .filter(|pt| matches!(&pt.outcome, Ok((_, hop)) if hop.max_compression > p.s_max))
+            .count();
+        emit(&format!(
+            "{beyond} of {} points compress the leg beyond the stroke limit s_max = {} m \
+             (stroke_ok in the CSV)\n",
+            points.len(),
+            p.s_max
+        ))?;
     }
     let failed: Vec<_> = points.iter().filter(|p| p.outcome.is_err()).collect();
     if !failed.is_empty() {
