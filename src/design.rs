@@ -462,6 +462,20 @@ impl Transient {
 // One hop
 // ---------------------------------------------------------------------
 
+/// The half of a hop before the bottom of the stroke.
+struct Down {
+    /// Apex to touchdown (s).
+    t_descent: f64,
+    /// Velocity at touchdown (m/s, negative).
+    zd_td: f64,
+    /// Touchdown to bottom (s).
+    t_compression: f64,
+    /// Height at the bottom (m).
+    z_bottom: f64,
+    /// Damper dissipation in compression (J).
+    loss: f64,
+}
+
 /// One vertical hop from an apex at rest, phase by phase, in closed form.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Hop {
@@ -584,9 +598,8 @@ impl VerticalHop {
         self.l0 + (f - self.weight()) / self.k
     }
 
-    /// Descent and compression, which do not depend on `F_hi`:
-    /// `(t_descent, zd_td, t_compression, z_bottom, damper loss)`.
-    fn down(&self, h: f64) -> Result<(f64, f64, f64, f64, f64), DesignError> {
+    /// Descent and compression, which do not depend on `F_hi`.
+    fn down(&self, h: f64) -> Result<Down, DesignError> {
         let a_lo = self.g - self.f_lo / self.m;
         let drop = h - self.l0;
         let zd_td = -(2.0 * a_lo * drop).sqrt();
@@ -611,8 +624,13 @@ impl VerticalHop {
             });
         }
         let energy = |y: f64, v: f64| 0.5 * self.m * v * v + 0.5 * self.k * y * y;
-        let loss = energy(y0, zd_td) - energy(y_b, v_b);
-        Ok((t_descent, zd_td, t_c, z_bottom, loss))
+        Ok(Down {
+            t_descent,
+            zd_td,
+            t_compression: t_c,
+            z_bottom,
+            loss: energy(y0, zd_td) - energy(y_b, v_b),
+        })
     }
 
     /// One hop from an apex at rest at height `h` (m) with ascending thrust
@@ -633,29 +651,12 @@ impl VerticalHop {
                 weight: short(weight),
             });
         }
-        let (t_descent, zd_td, t_compression, z_bottom, loss_down) = self.down(h)?;
-        self.up(
-            h,
-            f_hi,
-            t_descent,
-            zd_td,
-            t_compression,
-            z_bottom,
-            loss_down,
-        )
+        self.up(h, f_hi, &self.down(h)?)
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn up(
-        &self,
-        h: f64,
-        f_hi: f64,
-        t_descent: f64,
-        zd_td: f64,
-        t_compression: f64,
-        z_bottom: f64,
-        loss_down: f64,
-    ) -> Result<Hop, DesignError> {
+    /// Extension and ascent with `F_hi` after `down`.
+    fn up(&self, h: f64, f_hi: f64, down: &Down) -> Result<Hop, DesignError> {
+        let z_bottom = down.z_bottom;
         let osc = self.oscillator();
         let z_eq = self.z_eq(f_hi);
         let y0 = z_bottom - z_eq;
@@ -680,11 +681,11 @@ impl VerticalHop {
         Ok(Hop {
             h,
             f_hi,
-            t_descent,
-            t_compression,
+            t_descent: down.t_descent,
+            t_compression: down.t_compression,
             t_extension,
             t_ascent,
-            zd_td,
+            zd_td: down.zd_td,
             z_bottom,
             max_compression: self.l0 - z_bottom,
             z_lo,
@@ -692,7 +693,7 @@ impl VerticalHop {
             s_lo,
             apex,
             thrust_work: f_hi * (apex - z_bottom) - self.f_lo * (h - z_bottom),
-            damper_loss: loss_down + loss_up,
+            damper_loss: down.loss + loss_up,
             spring_loss: 0.5 * self.k * s_lo * s_lo,
         })
     }
@@ -715,20 +716,12 @@ impl VerticalHop {
         self.validate()?;
         self.check_apex(h)?;
         let weight = self.weight();
-        let (t_descent, zd_td, t_compression, z_bottom, loss_down) = self.down(h)?;
+        let down = self.down(h)?;
         // The residual h' − h; no liftoff is "too little", marked by a
         // negative value of the size of the drop.
         let below = -(h - self.l0);
         let residual = |f_hi: f64| -> Result<f64, DesignError> {
-            match self.up(
-                h,
-                f_hi,
-                t_descent,
-                zd_td,
-                t_compression,
-                z_bottom,
-                loss_down,
-            ) {
+            match self.up(h, f_hi, &down) {
                 Ok(hop) => Ok(hop.apex - h),
                 Err(DesignError::NoLiftoff { .. }) => Ok(below),
                 Err(e) => Err(e),

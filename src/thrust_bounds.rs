@@ -270,7 +270,8 @@ pub fn thrust_bounds(
         });
     let range = frame.rotor_max - frame.rotor_min;
     let needed = 0.25 * (w_max - w_min);
-    if needed > range {
+    // A moment so large that w overflows is as unrealisable as any other.
+    if !(needed <= range && w.iter().all(|x| x.is_finite())) {
         return Err(BoundsError::MomentInfeasible {
             roll: moment.roll,
             pitch: moment.pitch,

@@ -306,6 +306,17 @@ fn bad_airframes_are_refused_by_name() {
         matches!(e, BoundsError::Invalid { field: "pitch", .. }),
         "{e}"
     );
+    // Finite but overflowing: refused as unrealisable, not answered with NaN.
+    let e = pogox_bounds(
+        Moment {
+            roll: 1e308,
+            pitch: -1e308,
+            yaw: 0.0,
+        },
+        None,
+    )
+    .unwrap_err();
+    assert!(matches!(e, BoundsError::MomentInfeasible { .. }), "{e}");
 }
 
 // ---------------------------------------------------------------------
