@@ -52,9 +52,11 @@ impl Gaussian {
         if let Some(z) = self.spare.take() {
             return z;
         }
-        let r = (-2.0 * self.uniform_open0().ln()).sqrt();
+        // libm's functions (pure Rust), so the numbers are the same on
+        // every platform.
+        let r = libm::sqrt(-2.0 * libm::log(self.uniform_open0()));
         let phi = core::f64::consts::TAU * self.uniform_open0();
-        let (s, c) = phi.sin_cos();
+        let (s, c) = (libm::sin(phi), libm::cos(phi));
         self.spare = Some(r * s);
         r * c
     }
