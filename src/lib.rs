@@ -50,6 +50,34 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
+//! After the pipeline, the robot's side:
+//!
+//! * [`controller`]: the embedded controller the robot runs at 200 Hz
+//!   (MODEL.md §8–9) — `core` and `libm` only, no heap, no panics — reading
+//!   a borrowed gain table ([`controller::Gains`]), from a loaded
+//!   [`GainTable`](gaintable::GainTable) or compiled-in constants.
+//! * [`sim`]: the controller in closed loop against the planar or 3-D SLIP
+//!   with the command held between ticks: pushes, stepped ground, attitude
+//!   lag, sensor noise, target changes.
+//!
+//! ```
+//! use slipsearch::controller::Target;
+//! use slipsearch::params::Params;
+//! use slipsearch::sim::{self, spot::SpotTable, Push, Scenario};
+//!
+//! let p = Params::pogox();
+//! let target = Target { h_d: 1.1, v_x: 0.5, v_y: 0.0 };
+//! // The orbits this run looks up, solved on the spot.
+//! let table = SpotTable::solve(&p, &[1.1], &[0.5]);
+//! let mut scenario = Scenario::new(8.0, target);
+//! scenario.pushes.push(Push { force: [10.0, 0.0], start: 3.0, duration: 0.1 });
+//! let run = sim::run(&p, p.controller(), table.gains()?, &scenario)?;
+//! assert!(!run.fell);
+//! let last = run.apexes.last().unwrap();
+//! assert!((last.vx - 0.5).abs() < 0.01 && (last.z - 1.1).abs() < 0.01);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! Beside the pipeline, two design tools of the paper:
 //!
 //! * [`design`]: vertical hopping with bang-bang thrust in closed form
