@@ -365,6 +365,17 @@ pub(crate) fn finite(name: &str, value: f64) -> Result<f64, Failure> {
     }
 }
 
+/// A plot that could not be made: the user's path or format (exit 2), or
+/// the drawing itself (exit 1).
+pub(crate) fn plot_failure(e: plot::PlotError) -> Failure {
+    match e {
+        plot::PlotError::Io { .. } | plot::PlotError::Format { .. } => {
+            Failure::Input(e.to_string())
+        }
+        _ => Failure::Solve(e.to_string()),
+    }
+}
+
 pub(crate) fn print_json<T: serde::Serialize>(value: &T) -> Result<(), Failure> {
     let text = serde_json::to_string_pretty(value)
         .map_err(|e| Failure::Solve(format!("cannot write JSON: {e}")))?;
@@ -514,12 +525,7 @@ fn run_design_sweep(args: SweepArgs) -> Result<ExitCode, Failure> {
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &args.plot {
-        plot::plot_design(&points, &spec, &hopper, path).map_err(|e| match e {
-            plot::PlotError::Io { .. } | plot::PlotError::Format { .. } => {
-                Failure::Input(e.to_string())
-            }
-            _ => Failure::Solve(e.to_string()),
-        })?;
+        plot::plot_design(&points, &spec, &hopper, path).map_err(plot_failure)?;
         eprintln!("wrote {}", path.display());
     }
     if args.model.json {
@@ -929,12 +935,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                     1e-3,
                 )
                 .map_err(|e| Failure::Solve(e.to_string()))?;
-                plot::plot_orbit(&report, &samples, &p, path).map_err(|e| match e {
-                    plot::PlotError::Io { .. } | plot::PlotError::Format { .. } => {
-                        Failure::Input(e.to_string())
-                    }
-                    _ => Failure::Solve(e.to_string()),
-                })?;
+                plot::plot_orbit(&report, &samples, &p, path).map_err(plot_failure)?;
                 eprintln!("wrote {}", path.display());
             }
             if orbit.converged {

@@ -590,19 +590,7 @@ impl Figure for OrbitFigure<'_> {
         let yr = padded(thrust.iter().map(|p| p.1).chain([f_min, f_max, 0.0]), 0.08);
         let mut chart = time_chart(&areas[2], "(c) thrust", "thrust (N)", &times, &yr)?;
         phase_marks(&mut chart, t_td, t_lo, &yr)?;
-        for (f, name) in [(f_min, "F_min"), (f_max, "F_max")] {
-            chart.draw_series(std::iter::once(PathElement::new(
-                vec![(times.start, f), (times.end, f)],
-                LIMIT_COLOR.stroke_width(1),
-            )))?;
-            chart.draw_series(std::iter::once(Text::new(
-                format!("{name} = {f:.2} N"),
-                (times.start + 0.01 * (times.end - times.start), f),
-                TextStyle::from((FAMILY, LABEL_PX).into_font())
-                    .color(&LIMIT_COLOR)
-                    .pos(Pos::new(HPos::Left, VPos::Bottom)),
-            )))?;
-        }
+        thrust_limits(&mut chart, &times, f_min, f_max)?;
         chart
             .draw_series(LineSeries::new(thrust, THRUST_COLOR.stroke_width(2)))?
             .label("thrust F_t")
@@ -665,6 +653,29 @@ fn chart_with<'a, DB: DrawingBackend>(
         .axis_desc_style((FAMILY, LABEL_PX))
         .draw()?;
     Ok(chart)
+}
+
+/// Horizontal lines at the thrust bounds `F_min` and `F_max` (N), labelled.
+fn thrust_limits<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    times: &Range<f64>,
+    f_min: f64,
+    f_max: f64,
+) -> Result<(), DrawError<DB>> {
+    for (f, name) in [(f_min, "F_min"), (f_max, "F_max")] {
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(times.start, f), (times.end, f)],
+            LIMIT_COLOR.stroke_width(1),
+        )))?;
+        chart.draw_series(std::iter::once(Text::new(
+            format!("{name} = {f:.2} N"),
+            (times.start + 0.01 * (times.end - times.start), f),
+            TextStyle::from((FAMILY, LABEL_PX).into_font())
+                .color(&LIMIT_COLOR)
+                .pos(Pos::new(HPos::Left, VPos::Bottom)),
+        )))?;
+    }
+    Ok(())
 }
 
 /// Vertical lines at touchdown and liftoff, labelled.
@@ -976,19 +987,7 @@ impl Figure for SimFigure<'_> {
         let yr = padded(thrust.iter().map(|p| p.1).chain([f_min, f_max, 0.0]), 0.08);
         let mut chart = chart_with(&areas[1], "(b) thrust", time, "thrust (N)", &times, &yr)?;
         self.marks(&mut chart, &yr)?;
-        for (f, name) in [(f_min, "F_min"), (f_max, "F_max")] {
-            chart.draw_series(std::iter::once(PathElement::new(
-                vec![(times.start, f), (times.end, f)],
-                LIMIT_COLOR.stroke_width(1),
-            )))?;
-            chart.draw_series(std::iter::once(Text::new(
-                format!("{name} = {f:.2} N"),
-                (times.start + 0.01 * (times.end - times.start), f),
-                TextStyle::from((FAMILY, LABEL_PX).into_font())
-                    .color(&LIMIT_COLOR)
-                    .pos(Pos::new(HPos::Left, VPos::Bottom)),
-            )))?;
-        }
+        thrust_limits(&mut chart, &times, f_min, f_max)?;
         chart
             .draw_series(LineSeries::new(thrust, THRUST_COLOR.stroke_width(2)))?
             .label("thrust command F_t")

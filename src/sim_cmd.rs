@@ -1,6 +1,6 @@
 //! `slipsearch sim`: the closed-loop simulation from the command line.
 
-use crate::{emit, finite, params, print_json, Failure, ModelArgs};
+use crate::{emit, finite, params, plot_failure, print_json, Failure, ModelArgs};
 use clap::Args;
 use slipsearch::controller::{Gains, Target};
 use slipsearch::gaintable::GainTable;
@@ -185,12 +185,7 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &args.plot {
-        plot::plot_sim(&result, &scenario, &p, path).map_err(|e| match e {
-            plot::PlotError::Io { .. } | plot::PlotError::Format { .. } => {
-                Failure::Input(e.to_string())
-            }
-            _ => Failure::Solve(e.to_string()),
-        })?;
+        plot::plot_sim(&result, &scenario, &p, path).map_err(plot_failure)?;
         eprintln!("wrote {}", path.display());
     }
     Ok(if result.fell {

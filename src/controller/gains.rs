@@ -203,17 +203,9 @@ impl<'a> Gains<'a> {
                 });
             }
         }
-        Ok(Gains {
-            heights,
-            vels,
-            dh,
-            dv,
-            converged,
-            u_star,
-            k,
-            a,
-            b,
-        })
+        Ok(Gains::from_validated(
+            heights, vels, dh, dv, converged, u_star, k, a, b,
+        ))
     }
 
     /// A table whose arrays [`Gains::new`] would accept, with its mean
