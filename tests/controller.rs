@@ -153,6 +153,43 @@ fn non_finite_measurements_give_safe_flagged_commands() {
     assert_eq!(phases_hit, [true; 3], "descent, stance, ascent all tried");
 }
 
+/// Extreme values among ordinary ones, through every phase change, in the
+/// plane and in 3-D: every command stays within bounds and finite, and the
+/// controller hops on afterwards.
+#[test]
+fn extreme_values_inside_a_run_never_reach_the_command() {
+    let ms = recorded_measurements(TARGET);
+    let p = Params::pogox();
+    for lateral in [false, true] {
+        let mut c = p.controller();
+        c.lateral = lateral;
+        for (k, &x) in [1.5e307, -1.5e307, 1e300, 1e154, -1e200].iter().enumerate() {
+            let mut ctl = Controller::new(c, compiled_gains(), 0.0).unwrap();
+            for (i, m) in ms.iter().enumerate() {
+                let mut m = *m;
+                if i % (7 + k) == 3 {
+                    m.velocity[(i + k) % 3] = x;
+                    m.position[(i / 3 + k) % 3] += x * 1e-10;
+                }
+                let cmd = ctl.tick(&m);
+                assert!(in_bounds(&c, cmd.thrust), "tick {i}: thrust {}", cmd.thrust);
+                for a in [cmd.roll, cmd.pitch, cmd.leg[0], cmd.leg[1]] {
+                    assert!(a.is_finite(), "tick {i}, value {x}: {cmd:?}");
+                }
+            }
+            // Ordinary measurements afterwards give ordinary commands again
+            // once a touchdown has re-estimated the foothold.
+            for (i, m) in ms[..600].iter().enumerate() {
+                let cmd = ctl.tick(m);
+                assert!(cmd.leg[0].is_finite() && cmd.leg[1].is_finite());
+                if i >= 300 && cmd.phase == Phase::Descent {
+                    assert!(cmd.leg[0].abs() <= c.u_max, "tick {i}: {cmd:?}");
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn extreme_finite_measurements_give_commands_within_bounds() {
     let p = Params::pogox();

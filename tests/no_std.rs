@@ -8,13 +8,15 @@ use std::process::Command;
 
 /// The `libm` rlib cargo built for this test run, next to the test binary.
 fn libm_rlib(deps: &Path) -> PathBuf {
+    // The newest one: older builds (other features or versions) may linger.
     let entries = std::fs::read_dir(deps).expect("the deps directory of the test binary");
     entries
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .find(|p| {
+        .filter(|p| {
             let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
             name.starts_with("liblibm-") && name.ends_with(".rlib")
         })
+        .max_by_key(|p| std::fs::metadata(p).and_then(|m| m.modified()).ok())
         .expect("liblibm-*.rlib beside the test binary (libm is a dependency)")
 }
 

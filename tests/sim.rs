@@ -306,6 +306,7 @@ fn plant_flight_is_ballistic_and_touches_down_on_time() {
     let mut plant = SlipPlant::new(&p, 1.1, [0.5, 0.2], 0.0, Ground::flat());
     let mut events = Vec::new();
     let cmd = command(0.0, [theta, 0.0]);
+    plant.start_tick(&cmd, &mut events).unwrap();
     plant.advance(0.2, &cmd, [0.0; 2], &mut events).unwrap();
     let s = plant.snapshot();
     let t: f64 = 0.2;
@@ -344,9 +345,9 @@ fn plant_conserves_energy_without_damping_and_thrust() {
     let mut worst: f64 = 0.0;
     while t < 0.9 {
         t += 0.005;
-        plant
-            .advance(t, &command(0.0, [0.12, -0.05]), [0.0; 2], &mut events)
-            .unwrap();
+        let cmd = command(0.0, [0.12, -0.05]);
+        plant.start_tick(&cmd, &mut events).unwrap();
+        plant.advance(t, &cmd, [0.0; 2], &mut events).unwrap();
         worst = worst.max((energy(&plant.snapshot()) - e0).abs());
     }
     assert!(events
@@ -459,4 +460,49 @@ fn an_unrecoverable_push_is_a_fall_not_a_hang() {
         "{why}"
     );
     assert!(r.t_end > 3.0 && r.t_end < 4.0);
+}
+
+/// Wherever the step's edge falls relative to the hops, every touchdown is
+/// on the ground under the foot (the leg's jump at a tick can carry the
+/// foot over the edge), and a run either climbs or strikes the riser.
+#[test]
+fn footholds_are_on_the_ground_wherever_the_step_is() {
+    let p = Params::pogox();
+    let t = table();
+    let mut strikes = 0;
+    for i in 0..100 {
+        for rise in [0.12, -0.1] {
+            let x = 1.9 + 0.004 * i as f64;
+            let mut sc = Scenario::new(8.0, TARGET);
+            sc.ground = Ground::new(vec![GroundStep { x, rise }]).unwrap();
+            let r = sim::run(&p, p.controller(), t.gains(), &sc).unwrap();
+            for f in &r.footholds {
+                assert_eq!(f[2], sc.ground.level(f[0]), "step at {x}: foothold {f:?}");
+            }
+            match r.failure {
+                None => assert!(r.footholds.iter().any(|f| f[2] == rise), "step at {x}"),
+                Some(sim::SimError::RiserStrike { .. }) => strikes += 1,
+                Some(e) => panic!("step {rise} at {x}: {e}"),
+            }
+        }
+    }
+    eprintln!("{strikes} riser strikes in 200 runs");
+    assert!(strikes < 20, "{strikes} riser strikes in 200 runs");
+}
+
+#[test]
+fn runs_too_long_or_starting_in_the_ground_are_refused() {
+    let p = Params::pogox();
+    let t = table();
+    let mut c = p.controller();
+    let low = Scenario::new(1.0, Target { h_d: 0.3, ..TARGET });
+    let e = sim::run(&p, c, t.gains(), &low).unwrap_err();
+    assert!(e.to_string().contains("touchdown height"), "{e}");
+    let mut long = Scenario::new(1e5, TARGET);
+    long.record = true;
+    let e = sim::run(&p, c, t.gains(), &long).unwrap_err();
+    assert!(e.to_string().contains("ticks"), "{e}");
+    c.rate_hz = 1e9;
+    let e = sim::run(&p, c, t.gains(), &Scenario::new(10.0, TARGET)).unwrap_err();
+    assert!(e.to_string().contains("ticks"), "{e}");
 }

@@ -34,8 +34,12 @@
 //!   `z + zd²/(2 g_e)`.
 //! * The foothold is the rest-length leg's foot at the touchdown so placed:
 //!   `p_f = p − v τ + l0 n(θ)`. Its height is `z_g`, the ground the next
-//!   hop's look-up and swing refer to (after a step it is off by at most
-//!   `|zd| dt/2`, under 1 cm at 200 Hz).
+//!   hop's look-up and swing refer to. After a step it is off by at most
+//!   `|zd| dt/2`; a step smaller than `|zd| dt` (about 1.5 cm at 200 Hz) can
+//!   pass for unchanged ground, and the foothold then stays on the old
+//!   level, off by that step.
+//! * A measurement so extreme (yet finite) that an estimate overflows gives
+//!   the neutral leg and the `invalid_measurement` flag.
 //! * The descent swing starts from the angle last commanded (`θn` at a
 //!   nominal apex); the ascent swing from the leg angle at the estimated
 //!   liftoff, as in the continuous model.
@@ -271,8 +275,9 @@ impl Measurement {
 /// What went off-nominal; all false in nominal hopping.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Flags {
-    /// This tick's measurement or target was not finite; the last command
-    /// was held.
+    /// This tick's measurement or target was not finite (the last command
+    /// was held), or so extreme that the leg estimate overflowed (the
+    /// neutral leg was commanded).
     pub invalid_measurement: bool,
     /// The last apex look-up was clamped to the table's range.
     pub table_clamped: bool,
@@ -465,8 +470,18 @@ impl<'a> Controller<'a> {
                 (leg, self.flight_thrust(m, leg))
             }
         };
+        let mut hop = self.apex.map(|a| a.flags).unwrap_or_default();
+        let leg = if leg[0].is_finite() && leg[1].is_finite() {
+            leg
+        } else {
+            // Extreme (finite) measurements can overflow the estimates: fall
+            // back to the neutral leg, held, and say so.
+            hop.invalid_measurement = true;
+            let neutral = [self.config.theta_n, 0.0];
+            self.swing = [LegSwing::hold(neutral[0]), LegSwing::hold(neutral[1])];
+            neutral
+        };
         let (roll, pitch) = attitude(leg);
-        let hop = self.apex.map(|a| a.flags).unwrap_or_default();
         self.last = Command {
             thrust,
             roll,
@@ -519,12 +534,17 @@ impl<'a> Controller<'a> {
     /// extrapolated back ballistically (`zd_lo = zd + g_e τ`).
     fn liftoff(&mut self, t: f64, m: &Measurement) {
         let now = self.leg_geometry(m.position, m.velocity).map(|g| g.force);
-        let back = match now {
+        let frac = match now {
             Some(f) if self.stance_force > 0.0 && f <= 0.0 => {
-                let frac = self.stance_force / (self.stance_force - f);
-                (1.0 - frac).clamp(0.0, 1.0) * self.dt
+                self.stance_force / (self.stance_force - f)
             }
-            _ => 0.5 * self.dt,
+            _ => f64::NAN,
+        };
+        // An overflowing force (inf/inf) falls back to half a tick too.
+        let back = if frac.is_finite() {
+            (1.0 - frac).clamp(0.0, 1.0) * self.dt
+        } else {
+            0.5 * self.dt
         };
         let mut p_lo = m.position;
         for (p, &v) in p_lo.iter_mut().zip(&m.velocity) {

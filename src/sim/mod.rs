@@ -156,7 +156,8 @@ pub struct Scenario {
     pub start_height: f64,
     /// Horizontal velocity the run starts with (m/s).
     pub start_velocity: [f64; 2],
-    /// Target changes, in any order.
+    /// Target changes, in any order (of two at the same time, the one
+    /// listed last holds).
     pub retargets: Vec<Retarget>,
     /// Force pulses.
     pub pushes: Vec<Push>,
@@ -504,9 +505,17 @@ pub struct SimResult {
     pub flags: FlagCounts,
     /// Touchdowns.
     pub touchdowns: usize,
+    /// Where the foot touched down, in order (m).
+    pub footholds: Vec<[f64; 3]>,
     /// The trajectory, one sample per tick, when asked for.
     pub samples: Vec<Sample>,
 }
+
+/// Most ticks one run may take.
+pub const MAX_TICKS: f64 = 1e8;
+/// Most ticks one run may take when it keeps its trajectory (about 250 B a
+/// tick).
+pub const MAX_RECORDED_TICKS: f64 = 2e6;
 
 /// Runs `scenario` with the controller `config` reading `gains` against
 /// the SLIP of `params`.
@@ -526,6 +535,42 @@ pub fn run(
         return Err(ScenarioError::Invalid {
             what: "--dim",
             why: "a planar run has no lateral target, velocity or push; use --dim 3".into(),
+        });
+    }
+    let ticks = scenario.duration * config.rate_hz;
+    let limit = if scenario.record {
+        MAX_RECORDED_TICKS
+    } else {
+        MAX_TICKS
+    };
+    if ticks.is_nan() || ticks > limit {
+        return Err(ScenarioError::Invalid {
+            what: "--duration",
+            why: format!(
+                "{:?} s at {:?} Hz is {ticks:.3e} ticks, more than {limit:.0e}{}; shorten the run or \
+                 lower the rate",
+                scenario.duration,
+                config.rate_hz,
+                if scenario.record {
+                    " when the trajectory is kept (--out, --plot)"
+                } else {
+                    ""
+                }
+            ),
+        });
+    }
+    // The foot must clear the ground at the start (MODEL.md §3).
+    let n = controller::foot_direction([params.theta_n, 0.0]);
+    let under = scenario.ground.level(params.l0 * n[0]);
+    let z_td = under + params.l0 * -n[2];
+    if scenario.start_height.is_nan() || scenario.start_height <= z_td {
+        return Err(ScenarioError::Invalid {
+            what: "--height",
+            why: format!(
+                "the start apex {:?} m is not above the touchdown height {z_td:?} m (ground {under:?} m \
+                 + l0 cos θn)",
+                scenario.start_height
+            ),
         });
     }
     let plant = SlipPlant::new(
@@ -559,6 +604,7 @@ fn run_with(mut plant: SlipPlant, mut ctl: Controller<'_>, scenario: &Scenario) 
         distance: [0.0; 2],
         flags: FlagCounts::default(),
         touchdowns: 0,
+        footholds: Vec::new(),
         samples: Vec::new(),
     };
     // Push edges, where the plant's force changes.
@@ -613,13 +659,13 @@ fn run_with(mut plant: SlipPlant, mut ctl: Controller<'_>, scenario: &Scenario) 
         // The period, split where a push starts or ends.
         let mut ta = t;
         let inner = edges.iter().copied().filter(|&e| e > t && e < t_next);
-        let mut result = Ok(());
+        let mut result = plant.start_tick(&cmd, &mut events);
         for tb in inner.chain([t_next]) {
-            result = plant.advance(tb, &cmd, scenario.force(ta, tb), &mut events);
-            ta = tb;
             if result.is_err() {
                 break;
             }
+            result = plant.advance(tb, &cmd, scenario.force(ta, tb), &mut events);
+            ta = tb;
         }
         for e in events.drain(..) {
             match e {
@@ -638,7 +684,10 @@ fn run_with(mut plant: SlipPlant, mut ctl: Controller<'_>, scenario: &Scenario) 
                 PlantEvent::Compression { compression } => {
                     out.max_compression = out.max_compression.max(compression)
                 }
-                PlantEvent::Touchdown { .. } => out.touchdowns += 1,
+                PlantEvent::Touchdown { foot, .. } => {
+                    out.touchdowns += 1;
+                    out.footholds.push(foot);
+                }
                 PlantEvent::Liftoff { .. } => {}
             }
         }

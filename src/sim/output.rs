@@ -30,6 +30,8 @@ pub struct Summary<'a> {
     pub distance: [f64; 2],
     /// Touchdowns.
     pub touchdowns: usize,
+    /// Where the foot touched down, in order (m).
+    pub footholds: &'a [[f64; 3]],
     /// Flags the controller raised.
     pub flags: FlagCounts,
     /// The controller's touchdown decisions, one per apex it saw.
@@ -57,6 +59,7 @@ impl<'a> Summary<'a> {
             impulse: result.impulse,
             distance: result.distance,
             touchdowns: result.touchdowns,
+            footholds: &result.footholds,
             flags: result.flags,
             steps: &result.decisions,
             pushes: &scenario.pushes,

@@ -55,13 +55,32 @@ const MAX_EVENTS_PER_ADVANCE: usize = 64;
 /// A sentinel edge position for a ground segment that does not end (m).
 const FAR: f64 = 1e300;
 
-/// The flight part of the plant.
+/// The stretch of ground under the rest-length foot in flight: height
+/// `level` on `[x_lo, x_hi)` (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Stretch {
+    level: f64,
+    x_lo: f64,
+    x_hi: f64,
+}
+
+/// The flight part of the plant, with the ground under the foot (whose
+/// edges are watched in both phases: a foot that passes over an edge below
+/// the higher level strikes the step's riser).
 #[derive(Clone, Copy, Debug)]
 enum Flight {
     /// After liftoff, until the apex (touchdown is not armed).
-    Ascent,
-    /// After the apex: touchdown on the segment `[x_lo, x_hi)` at `level`.
-    Descent { level: f64, x_lo: f64, x_hi: f64 },
+    Ascent(Stretch),
+    /// After the apex, until touchdown.
+    Descent(Stretch),
+}
+
+impl Flight {
+    fn stretch(self) -> Stretch {
+        match self {
+            Flight::Ascent(s) | Flight::Descent(s) => s,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -84,8 +103,6 @@ pub struct SlipPlant {
     t: f64,
     mode: Mode,
     phase_start: f64,
-    /// Ground level of the last foothold (m).
-    foothold_level: f64,
     solver: Dopri5,
 }
 
@@ -104,7 +121,8 @@ struct FlightSys {
 }
 
 impl FlightSys {
-    /// Guards: apex (ascent); touchdown and both edges (descent).
+    /// Guards: the apex (ascent) or touchdown (descent), and the foot
+    /// reaching either edge of its stretch of ground.
     const ASCENT: [EventSpec; 3] = [
         EventSpec::terminal(Direction::Falling),
         EventSpec::terminal(Direction::Falling),
@@ -137,23 +155,19 @@ impl System<N> for FlightSys {
     }
 
     fn events(&self) -> &[EventSpec] {
-        match self.flight {
-            Flight::Ascent => &self.events[..1],
-            Flight::Descent { .. } => &self.events,
-        }
+        &self.events
     }
 
     fn guards(&self, _t: f64, y: &State<N>, g: &mut [f64; MAX_EVENTS]) {
-        match self.flight {
-            Flight::Ascent => g[0] = y[ix::V + 2],
-            Flight::Descent { level, x_lo, x_hi } => {
-                let n = leg_direction(y);
-                let foot_x = y[ix::P] + self.l0 * n[0];
-                g[0] = y[ix::P + 2] + self.l0 * n[2] - level;
-                g[1] = foot_x - x_lo;
-                g[2] = x_hi - foot_x;
-            }
-        }
+        let n = leg_direction(y);
+        let foot_x = y[ix::P] + self.l0 * n[0];
+        let s = self.flight.stretch();
+        g[0] = match self.flight {
+            Flight::Ascent(_) => y[ix::V + 2],
+            Flight::Descent(_) => y[ix::P + 2] + self.l0 * n[2] - s.level,
+        };
+        g[1] = foot_x - s.x_lo;
+        g[2] = s.x_hi - foot_x;
     }
 }
 
@@ -264,40 +278,139 @@ impl SlipPlant {
             ground,
             y,
             t: 0.0,
-            mode: Mode::Flight(Flight::Ascent),
+            mode: Mode::Stance { foot: [0.0; 3] },
             phase_start: 0.0,
-            foothold_level: 0.0,
             solver: Dopri5::new(opts),
         };
         // Start at the apex: descent over the ground under the foot.
-        plant.mode = Mode::Flight(plant.descent());
-        if let Mode::Flight(Flight::Descent { level, .. }) = plant.mode {
-            plant.foothold_level = level;
-        }
+        plant.mode = Mode::Flight(Flight::Descent(plant.stretch_under_foot()));
         plant
     }
 
-    /// The descent phase over the ground segment under the rest-length foot.
-    fn descent(&self) -> Flight {
+    /// The rest-length foot `(x, y, z)` (m).
+    fn foot(&self) -> [f64; 3] {
         let n = leg_direction(&self.y);
-        let foot_x = self.y[ix::P] + self.params.l0 * n[0];
-        let seg = self.ground.segment(foot_x);
-        Flight::Descent {
+        let l0 = self.params.l0;
+        [
+            self.y[ix::P] + l0 * n[0],
+            self.y[ix::P + 1] + l0 * n[1],
+            self.y[ix::P + 2] + l0 * n[2],
+        ]
+    }
+
+    /// The stretch of ground under the rest-length foot.
+    fn stretch_under_foot(&self) -> Stretch {
+        let seg = self.ground.segment(self.foot()[0]);
+        Stretch {
             level: seg.level,
             x_lo: seg.x_lo.unwrap_or(-FAR),
             x_hi: seg.x_hi.unwrap_or(FAR),
         }
     }
 
-    /// The rest-length foot's height above the level of the descent
-    /// segment (m); positive in ascent and stance.
+    /// The rest-length foot's height above its stretch of ground in flight
+    /// (m); infinite in stance.
     fn clearance(&self) -> f64 {
         match self.mode {
-            Mode::Flight(Flight::Descent { level, .. }) => {
-                self.y[ix::P + 2] + self.params.l0 * leg_direction(&self.y)[2] - level
-            }
-            _ => f64::INFINITY,
+            Mode::Flight(f) => self.foot()[2] - f.stretch().level,
+            Mode::Stance { .. } => f64::INFINITY,
         }
+    }
+
+    /// After the foot moved over an edge (or jumped with the command): the
+    /// stretch now under it. Onto higher ground with the foot below its
+    /// top, the foot has struck the step's riser.
+    fn restretch(&mut self) -> Result<(), SimError> {
+        let Mode::Flight(flight) = self.mode else {
+            return Ok(());
+        };
+        let old = flight.stretch();
+        let new = self.stretch_under_foot();
+        if new == old {
+            return Ok(());
+        }
+        let foot = self.foot();
+        if new.level > old.level && foot[2] < new.level {
+            let edge = if foot[0] >= old.x_hi {
+                old.x_hi
+            } else {
+                old.x_lo
+            };
+            return Err(SimError::RiserStrike {
+                t: self.t,
+                x: edge,
+                depth: new.level - foot[2],
+            });
+        }
+        self.mode = Mode::Flight(match flight {
+            Flight::Ascent(_) => Flight::Ascent(new),
+            Flight::Descent(_) => Flight::Descent(new),
+        });
+        Ok(())
+    }
+
+    /// The apex: into descent over the same stretch; an apex with the
+    /// rest-length foot below its ground is below the touchdown height
+    /// (MODEL.md §3: a failure).
+    fn apex(&mut self, events: &mut Vec<PlantEvent>) -> Result<(), SimError> {
+        events.push(PlantEvent::Apex {
+            t: self.t,
+            position: [self.y[ix::P], self.y[ix::P + 1], self.y[ix::P + 2]],
+            velocity: [self.y[ix::V], self.y[ix::V + 1]],
+        });
+        let stretch = match self.mode {
+            Mode::Flight(f) => f.stretch(),
+            Mode::Stance { .. } => self.stretch_under_foot(),
+        };
+        self.mode = Mode::Flight(Flight::Descent(stretch));
+        self.phase_start = self.t;
+        let clearance = self.clearance();
+        if clearance < 0.0 {
+            return Err(SimError::ApexBelowTouchdown {
+                t: self.t,
+                z: self.y[ix::P + 2],
+                depth: -clearance,
+            });
+        }
+        Ok(())
+    }
+
+    /// Liftoff now, the leg leaving the ground at its angle.
+    fn lift_off(&mut self, leg: &Leg, events: &mut Vec<PlantEvent>) -> Result<(), SimError> {
+        self.y[ix::THETA] = (-leg.e[0]).asin();
+        self.y[ix::THETA + 1] = (-leg.e[1]).asin();
+        events.push(PlantEvent::Liftoff {
+            t: self.t,
+            compression: self.params.l0 - leg.length,
+        });
+        self.phase_start = self.t;
+        self.mode = Mode::Flight(Flight::Ascent(self.stretch_under_foot()));
+        if self.y[ix::V + 2] <= 0.0 {
+            // Leaving the ground downwards: the apex is now.
+            self.apex(events)?;
+        }
+        Ok(())
+    }
+
+    /// The start of a tick with command `cmd`: without a lag the leg takes
+    /// the commanded angle at once (zero-order hold), which may carry the
+    /// foot over an edge or into the ground (touchdown now).
+    pub fn start_tick(
+        &mut self,
+        cmd: &Command,
+        events: &mut Vec<PlantEvent>,
+    ) -> Result<(), SimError> {
+        if matches!(self.mode, Mode::Flight(_)) && self.lag <= 0.0 {
+            self.y[ix::THETA] = cmd.leg[0];
+            self.y[ix::THETA + 1] = cmd.leg[1];
+            self.restretch()?;
+        }
+        if let Mode::Flight(Flight::Descent(s)) = self.mode {
+            if self.clearance() <= 0.0 {
+                self.touch_down(s.level, events);
+            }
+        }
+        Ok(())
     }
 
     /// What the sensors would see (without noise).
@@ -316,8 +429,8 @@ impl SlipPlant {
             }
             Mode::Flight(f) => (
                 match f {
-                    Flight::Ascent => Phase::Ascent,
-                    Flight::Descent { .. } => Phase::Descent,
+                    Flight::Ascent(_) => Phase::Ascent,
+                    Flight::Descent(_) => Phase::Descent,
                 },
                 [0.0; 3],
                 ([self.y[ix::THETA], self.y[ix::THETA + 1]], 0.0),
@@ -337,6 +450,8 @@ impl SlipPlant {
     }
 
     fn flight_sys(&self, cmd: &Command, force: [f64; 2], flight: Flight) -> FlightSys {
+        // The edges are checked at step ends (a foot crossing an edge and
+        // back within one step changes nothing).
         let p = &self.params;
         // |g''| of the touchdown guard: the body's acceleration plus the
         // leg's swing, l0 (θ̇² + |θ̈|)/n_z³ summed over both planes (the
@@ -360,11 +475,6 @@ impl SlipPlant {
         let curvature = body + p.l0 * swing / (nz * nz * nz);
         let mut events = FlightSys::ASCENT;
         events[0] = events[0].sampled(curvature);
-        // The edges: the foot's x moves at most |xd| + l0 |θ̇| …; they are
-        // checked at step ends (a foot crossing an edge and back within one
-        // step of at most one tick changes nothing).
-        events[1] = EventSpec::terminal(Direction::Falling);
-        events[2] = EventSpec::terminal(Direction::Falling);
         FlightSys {
             inv_m: 1.0 / p.m,
             g: p.g,
@@ -408,7 +518,6 @@ impl SlipPlant {
             level,
         ];
         self.mode = Mode::Stance { foot };
-        self.foothold_level = level;
         self.phase_start = self.t;
         events.push(PlantEvent::Touchdown {
             t: self.t,
@@ -419,7 +528,8 @@ impl SlipPlant {
 
     /// Advances the plant from its time to `t_end` (s) with the command and
     /// the horizontal external force `force` (N) held, appending what
-    /// happened to `events`.
+    /// happened to `events`. Call [`SlipPlant::start_tick`] first at each
+    /// tick.
     pub fn advance(
         &mut self,
         t_end: f64,
@@ -428,11 +538,6 @@ impl SlipPlant {
         events: &mut Vec<PlantEvent>,
     ) -> Result<(), SimError> {
         let p = self.params;
-        if matches!(self.mode, Mode::Flight(_)) && self.lag <= 0.0 {
-            // Zero-order hold: the leg takes the commanded angle.
-            self.y[ix::THETA] = cmd.leg[0];
-            self.y[ix::THETA + 1] = cmd.leg[1];
-        }
         let start_events = events.len();
         loop {
             if self.t - self.phase_start > PHASE_TIMEOUT {
@@ -442,11 +547,6 @@ impl SlipPlant {
             // moving on; no real hop has this many events in one tick.
             if events.len() - start_events > MAX_EVENTS_PER_ADVANCE {
                 return Err(SimError::Collapsed { t: self.t });
-            }
-            if let Mode::Flight(Flight::Descent { level, .. }) = self.mode {
-                if self.clearance() <= 0.0 {
-                    self.touch_down(level, events);
-                }
             }
             if self.t >= t_end {
                 return Ok(());
@@ -466,25 +566,23 @@ impl SlipPlant {
                     self.take(&out, t_end);
                     match (flight, out.stop) {
                         (_, Stop::End) => {}
-                        (Flight::Ascent, Stop::Event(_)) => {
-                            events.push(PlantEvent::Apex {
-                                t: self.t,
-                                position: [self.y[ix::P], self.y[ix::P + 1], self.y[ix::P + 2]],
-                                velocity: [self.y[ix::V], self.y[ix::V + 1]],
-                            });
-                            self.enter_descent()?;
-                        }
-                        (Flight::Descent { level, .. }, Stop::Event(0)) => {
-                            self.touch_down(level, events);
-                        }
-                        (Flight::Descent { .. }, Stop::Event(_)) => self.enter_descent()?,
+                        (Flight::Ascent(_), Stop::Event(0)) => self.apex(events)?,
+                        (Flight::Descent(s), Stop::Event(0)) => self.touch_down(s.level, events),
+                        (_, Stop::Event(_)) => self.restretch()?,
                     }
                 }
                 Mode::Stance { foot } => {
                     let sys = self.stance_sys(cmd.thrust, force, foot);
+                    let leg = sys.leg(&self.y);
+                    if self.t == self.phase_start && leg.force <= 0.0 {
+                        // The ground can only push: a leg that lengthens as
+                        // it lands leaves again at once.
+                        self.lift_off(&leg, events)?;
+                        continue;
+                    }
                     let mut peaks = Peaks {
                         sys: &sys,
-                        min_length: sys.leg(&self.y).length,
+                        min_length: leg.length,
                     };
                     let out = self
                         .solver
@@ -497,27 +595,7 @@ impl SlipPlant {
                     });
                     match out.stop {
                         Stop::End => {}
-                        Stop::Event(0) => {
-                            let leg = sys.leg(&self.y);
-                            // The leg leaves the ground at its angle.
-                            self.y[ix::THETA] = (-leg.e[0]).asin();
-                            self.y[ix::THETA + 1] = (-leg.e[1]).asin();
-                            events.push(PlantEvent::Liftoff {
-                                t: self.t,
-                                compression: p.l0 - leg.length,
-                            });
-                            self.phase_start = self.t;
-                            self.mode = Mode::Flight(Flight::Ascent);
-                            if self.y[ix::V + 2] <= 0.0 {
-                                // Leaving the ground downwards: the apex is now.
-                                events.push(PlantEvent::Apex {
-                                    t: self.t,
-                                    position: [self.y[ix::P], self.y[ix::P + 1], self.y[ix::P + 2]],
-                                    velocity: [self.y[ix::V], self.y[ix::V + 1]],
-                                });
-                                self.enter_descent()?;
-                            }
-                        }
+                        Stop::Event(0) => self.lift_off(&sys.leg(&self.y), events)?,
                         Stop::Event(_) => {
                             return Err(SimError::MassOnGround {
                                 t: self.t,
@@ -539,50 +617,5 @@ impl SlipPlant {
             Stop::End => t_end,
             Stop::Event(_) => out.t,
         };
-    }
-
-    /// Into descent (from the apex, or onto a new ground segment). A foot
-    /// already below the level at the apex means the apex is below the
-    /// touchdown height (MODEL.md §3: a failure); onto a new segment, the
-    /// foot has struck the step's riser.
-    fn enter_descent(&mut self) -> Result<(), SimError> {
-        let was_descending = matches!(self.mode, Mode::Flight(Flight::Descent { .. }));
-        if !was_descending {
-            self.phase_start = self.t;
-        }
-        self.mode = Mode::Flight(self.descent());
-        let clearance = self.clearance();
-        let n = leg_direction(&self.y);
-        let foot = [
-            self.y[ix::P] + self.params.l0 * n[0],
-            self.y[ix::P + 2] + self.params.l0 * n[2],
-        ];
-        let Mode::Flight(Flight::Descent { x_lo, x_hi, .. }) = self.mode else {
-            return Ok(());
-        };
-        // Over a higher segment than the last foothold, with the foot above
-        // that foothold's level: the swing crossed a riser on the way up.
-        let climbed = !was_descending && foot[1] >= self.foothold_level;
-        if clearance < 0.0 && !was_descending && !climbed {
-            return Err(SimError::ApexBelowTouchdown {
-                t: self.t,
-                z: self.y[ix::P + 2],
-                depth: -clearance,
-            });
-        }
-        if clearance < 0.0 {
-            // The edge the foot went over.
-            let edge = if (foot[0] - x_lo).abs() <= (foot[0] - x_hi).abs() {
-                x_lo
-            } else {
-                x_hi
-            };
-            return Err(SimError::RiserStrike {
-                t: self.t,
-                x: edge,
-                depth: -clearance,
-            });
-        }
-        Ok(())
     }
 }
