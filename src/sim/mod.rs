@@ -585,8 +585,57 @@ pub fn run(
     Ok(run_with(plant, ctl, scenario))
 }
 
+/// A continuous plant the controller can be run against: the SLIP
+/// ([`SlipPlant`]), or another model of the robot.
+pub trait Plant {
+    /// What the sensors would see now (without noise).
+    fn snapshot(&self) -> Snapshot;
+    /// The start of a tick with command `cmd` (what changes at once when a
+    /// command arrives), appending what happened to `events`.
+    fn start_tick(&mut self, cmd: &Command, events: &mut Vec<PlantEvent>) -> Result<(), SimError>;
+    /// Advances to `t_end` (s) with the command and the horizontal external
+    /// force `force` (N) held, appending what happened to `events`.
+    fn advance(
+        &mut self,
+        t_end: f64,
+        cmd: &Command,
+        force: [f64; 2],
+        events: &mut Vec<PlantEvent>,
+    ) -> Result<(), SimError>;
+}
+
+impl Plant for SlipPlant {
+    fn snapshot(&self) -> Snapshot {
+        SlipPlant::snapshot(self)
+    }
+    fn start_tick(&mut self, cmd: &Command, events: &mut Vec<PlantEvent>) -> Result<(), SimError> {
+        SlipPlant::start_tick(self, cmd, events)
+    }
+    fn advance(
+        &mut self,
+        t_end: f64,
+        cmd: &Command,
+        force: [f64; 2],
+        events: &mut Vec<PlantEvent>,
+    ) -> Result<(), SimError> {
+        SlipPlant::advance(self, t_end, cmd, force, events)
+    }
+}
+
+/// Runs `scenario` with the controller `ctl` against `plant` (which must
+/// start at the scenario's start state at `t = 0`): the tick loop behind
+/// [`run`], for other plants.
+pub fn run_plant<P: Plant>(
+    plant: P,
+    ctl: Controller<'_>,
+    scenario: &Scenario,
+) -> Result<SimResult, ScenarioError> {
+    scenario.validate()?;
+    Ok(run_with(plant, ctl, scenario))
+}
+
 /// The tick loop.
-fn run_with(mut plant: SlipPlant, mut ctl: Controller<'_>, scenario: &Scenario) -> SimResult {
+fn run_with<P: Plant>(mut plant: P, mut ctl: Controller<'_>, scenario: &Scenario) -> SimResult {
     let dt = ctl.config().dt();
     let n_ticks = (scenario.duration / dt - 1e-9).ceil().max(1.0) as usize;
     let mut rng = Gaussian::new(scenario.noise.seed);
