@@ -56,6 +56,9 @@
 //!   (MODEL.md §10, Fig. 5 a, b): the ascending thrust a periodic apex
 //!   needs, over stiffness, mass and apex height; events and the periodic
 //!   thrust by [`roots`], Brent's bracketed root finder.
+//! * [`cot`]: the cost of transport of hopping (the closed loop of
+//!   [`sim`] with `F_min = 0`) against level flight of a thrust-bounded
+//!   point mass, over the thrust-to-weight ratio (MODEL.md §11, Fig. 5 c).
 //! * [`thrust_bounds`]: the least and greatest total thrust of the X
 //!   quadrotor that still realise a body moment (paper §II-D), the linear
 //!   program solved exactly through the structure of the allocation matrix.
@@ -74,6 +77,7 @@
 
 pub mod canonical;
 pub mod controller;
+pub mod cot;
 pub mod design;
 pub mod export;
 pub mod gaintable;

@@ -19,6 +19,7 @@ use slipsearch::trajectory;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+mod cot_cmd;
 mod sim_cmd;
 
 #[derive(Parser)]
@@ -137,6 +138,10 @@ enum Command {
     /// hopping, pushes, steps in the ground, target changes, lag and noise,
     /// in the plane or in 3-D.
     Sim(sim_cmd::SimArgs),
+    /// Cost of transport (paper Fig. 5 c): hopping (closed loop, F_min = 0)
+    /// against level flight of a thrust-bounded point mass, over a sweep of
+    /// thrust-to-weight ratios.
+    Cot(cot_cmd::CotArgs),
     /// Vertical hopping design analysis (paper Fig. 5 a, b): the bang-bang
     /// thrust a periodic vertical hop needs, over stiffness, mass and apex
     /// height. Without a subcommand, runs the sweep.
@@ -582,6 +587,7 @@ fn run_design_sweep(args: SweepArgs) -> Result<ExitCode, Failure> {
 fn run(command: Command) -> Result<ExitCode, Failure> {
     match command {
         Command::Sim(args) => sim_cmd::run(args),
+        Command::Cot(args) => cot_cmd::run(args),
         Command::Design {
             action: None,
             sweep,
