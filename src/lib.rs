@@ -22,6 +22,9 @@
 //! * [`s2s`]: the step-to-step linearisation and the deadbeat gain.
 //! * [`canonical`]: the conservative SLIP's apex-height return map, for the
 //!   validation against Seyfarth et al. (2003).
+//! * [`identify`]: the S2S dynamics `A`, `B` fitted to logged steps by
+//!   least squares (faer), with standard errors, the residual bound
+//!   `δ_max` and the deadbeat controller's error invariant set.
 //! * [`report`]: what the command line prints.
 //! * [`trajectory`]: one hop sampled on a time grid, for plots.
 //! * [`gaintable`]: the gain-table CSV, validated, and the allocation-free
@@ -82,6 +85,7 @@ pub mod design;
 pub mod export;
 pub mod gaintable;
 pub mod grid;
+pub mod identify;
 pub mod integrate;
 pub mod map;
 pub mod model;

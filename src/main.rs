@@ -20,6 +20,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 mod cot_cmd;
+mod identify_cmd;
 mod sim_cmd;
 
 #[derive(Parser)]
@@ -142,6 +143,10 @@ enum Command {
     /// against level flight of a thrust-bounded point mass, over a sweep of
     /// thrust-to-weight ratios.
     Cot(cot_cmd::CotArgs),
+    /// Fit the S2S dynamics xd_(k+1) = A xd_k + B u_k + c to a log of steps
+    /// (least squares, with standard errors, the residual bound and the
+    /// deadbeat controller's error invariant set).
+    Identify(identify_cmd::IdentifyArgs),
     /// Vertical hopping design analysis (paper Fig. 5 a, b): the bang-bang
     /// thrust a periodic vertical hop needs, over stiffness, mass and apex
     /// height. Without a subcommand, runs the sweep.
@@ -588,6 +593,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
     match command {
         Command::Sim(args) => sim_cmd::run(args),
         Command::Cot(args) => cot_cmd::run(args),
+        Command::Identify(args) => identify_cmd::run(args),
         Command::Design {
             action: None,
             sweep,

@@ -64,6 +64,11 @@ pub(crate) struct SimArgs {
     /// Write the trajectory (one row per tick) as CSV here.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
+    /// Write the apex-to-apex steps (xd_k,u_k,xd_next per pair of consecutive
+    /// apex decisions, measured velocities) as CSV here, for `slipsearch
+    /// identify`.
+    #[arg(long, value_name = "FILE")]
+    steps: Option<PathBuf>,
     /// Draw the run (leg angle, thrust, velocity and height, ground force,
     /// with pushes and steps marked) to FILE (.svg or .png).
     #[arg(long, value_name = "FILE")]
@@ -183,6 +188,11 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
     if let Some(path) = &args.out {
         output::write_csv(&result.samples, path).map_err(|e| Failure::Solve(e.to_string()))?;
         eprintln!("wrote {}", path.display());
+    }
+    if let Some(path) = &args.steps {
+        let steps = slipsearch::identify::steps_from_decisions(&result.decisions);
+        slipsearch::identify::write_csv(&steps, path).map_err(|e| Failure::Solve(e.to_string()))?;
+        eprintln!("wrote {} ({} steps)", path.display(), steps.len());
     }
     if let Some(path) = &args.plot {
         plot::plot_sim(&result, &scenario, &p, path).map_err(|e| match e {
