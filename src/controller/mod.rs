@@ -5,7 +5,7 @@
 //! gain table is borrowed ([`Gains`]), either from a
 //! [`GainTable`](crate::gaintable::GainTable) loaded at start-up or from the
 //! constants `slipsearch export --rust` writes. The lints below and a test
-//! that compiles this module (with [`swing`](crate::swing) and
+//! that compiles this module (with [`swing`] and
 //! [`thrust`](crate::thrust)) as a `#![no_std]` crate enforce it.
 //!
 //! Each tick, at [`Config::rate_hz`] (200 Hz by default):

@@ -1,4 +1,4 @@
-//! Closed-loop simulation: the embedded [`controller`](crate::controller)
+//! Closed-loop simulation: the embedded [`controller`]
 //! ticking at its rate against a continuous plant, with the command held
 //! between ticks (zero-order hold).
 //!
