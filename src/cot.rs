@@ -400,6 +400,17 @@ pub struct FlightState {
     pub impulse: f64,
 }
 
+/// The flying point mass.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PointMass {
+    /// Mass `m` (kg).
+    pub m: f64,
+    /// Gravity `g` (m/s²).
+    pub g: f64,
+    /// Bound on the thrust vector `|F| ≤ F_max` (N).
+    pub f_max: f64,
+}
+
 /// A finished flight.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Flight {
@@ -442,11 +453,10 @@ impl FlightController {
         &self,
         s: &FlightState,
         target: (f64, f64),
-        m: f64,
-        g: f64,
-        f_max: f64,
+        body: &PointMass,
     ) -> ([f64; 2], bool) {
         let (h_d, v_d) = target;
+        let PointMass { m, g, f_max } = *body;
         let w = self.omega;
         let fz_star = m * (g + w * w * (h_d - s.z) - 2.0 * self.zeta * w * s.zd);
         let fx_star = m * self.k_v * (v_d - s.xd);
@@ -455,17 +465,14 @@ impl FlightController {
         ([fx_star.clamp(-room, room), fz], fz_star > f_max)
     }
 
-    /// Flies the point mass of mass `m` (kg) under gravity `g` (m/s²) with
-    /// `|F| ≤ f_max` (N) for `duration` (s) from `start` towards altitude
+    /// Flies the point mass `body` for `duration` (s) from `start` towards altitude
     /// `h_d` (m) and forward speed `v_d` (m/s). Exact for piecewise-constant
     /// thrust; the altitude error is checked at its extremum inside each
     /// tick too. The flight ends early when the altitude leaves
     /// `h_d ± band` (m) (it would crash), at the tick where it did.
     pub fn fly(
         &self,
-        m: f64,
-        g: f64,
-        f_max: f64,
+        body: &PointMass,
         start: FlightState,
         target: (f64, f64),
         duration: f64,
@@ -485,10 +492,10 @@ impl FlightController {
         let t0 = s.t;
         for k in 0..n {
             let h = ((k + 1) as f64 * dt).min(duration) - k as f64 * dt;
-            let (f, saturated) = self.thrust(&s, target, m, g, f_max);
+            let (f, saturated) = self.thrust(&s, target, body);
             out.vertical_saturated += saturated as usize;
             out.thrust.push(f);
-            let (ax, az) = (f[0] / m, f[1] / m - g);
+            let (ax, az) = (f[0] / body.m, f[1] / body.m - body.g);
             // Extremum of z inside the tick, where zd + az τ = 0.
             if az != 0.0 {
                 let tau = -s.zd / az;
@@ -535,10 +542,13 @@ pub fn fly(
         xd: request.start_speed(),
         ..FlightState::default()
     };
-    let flight = ctl.fly(
+    let body = PointMass {
         m,
         g,
-        twr * m * g,
+        f_max: twr * m * g,
+    };
+    let flight = ctl.fly(
+        &body,
         start,
         (request.h_d, request.v_d),
         request.duration,

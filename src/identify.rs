@@ -256,7 +256,7 @@ pub fn fit(steps: &[Step]) -> Result<Fit, IdentifyError> {
         .singular_values()
         .map_err(|e| IdentifyError::Solve(format!("{e:?}")))?;
     let ratio = sv[1] / sv[0];
-    if !(ratio >= COLLINEAR_TOL) {
+    if ratio.is_nan() || ratio < COLLINEAR_TOL {
         return Err(IdentifyError::Collinear { ratio });
     }
     // β̂ by Householder QR.

@@ -53,7 +53,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
-//! Beside the pipeline, two design tools of the paper:
+//! Beside the pipeline, the design tools of the paper:
 //!
 //! * [`design`]: vertical hopping with bang-bang thrust in closed form
 //!   (MODEL.md §10, Fig. 5 a, b): the ascending thrust a periodic apex
