@@ -22,6 +22,9 @@
 //! * [`s2s`]: the step-to-step linearisation and the deadbeat gain.
 //! * [`canonical`]: the conservative SLIP's apex-height return map, for the
 //!   validation against Seyfarth et al. (2003).
+//! * [`identify`]: the S2S dynamics `A`, `B` fitted to logged steps by
+//!   least squares (faer), with standard errors, the residual bound
+//!   `δ_max` and the deadbeat controller's error invariant set.
 //! * [`report`]: what the command line prints.
 //! * [`trajectory`]: one hop sampled on a time grid, for plots.
 //! * [`gaintable`]: the gain-table CSV, validated, and the allocation-free
@@ -78,12 +81,15 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
-//! Beside the pipeline, two design tools of the paper:
+//! Beside the pipeline, the design tools of the paper:
 //!
 //! * [`design`]: vertical hopping with bang-bang thrust in closed form
 //!   (MODEL.md §10, Fig. 5 a, b): the ascending thrust a periodic apex
 //!   needs, over stiffness, mass and apex height; events and the periodic
 //!   thrust by [`roots`], Brent's bracketed root finder.
+//! * [`cot`]: the cost of transport of hopping (the closed loop of
+//!   [`sim`] with `F_min = 0`) against level flight of a thrust-bounded
+//!   point mass, over the thrust-to-weight ratio (MODEL.md §11, Fig. 5 c).
 //! * [`thrust_bounds`]: the least and greatest total thrust of the X
 //!   quadrotor that still realise a body moment (paper §II-D), the linear
 //!   program solved exactly through the structure of the allocation matrix.
@@ -102,10 +108,12 @@
 
 pub mod canonical;
 pub mod controller;
+pub mod cot;
 pub mod design;
 pub mod export;
 pub mod gaintable;
 pub mod grid;
+pub mod identify;
 pub mod integrate;
 pub mod map;
 pub mod model;
