@@ -113,6 +113,7 @@ pub mod orbit;
 pub mod params;
 pub mod plot;
 pub mod report;
+pub mod rigid;
 pub mod roots;
 pub mod s2s;
 pub mod sim;
