@@ -10,6 +10,16 @@ use slipsearch::table;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// The plant the controller runs against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum PlantKind {
+    /// The SLIP the controller is designed on (MODEL.md §1, §3, §9).
+    Slip,
+    /// The rigid-body PogoX (`pogox-rigid`: body, foot, rotors and the
+    /// attitude loop; paper §III) built on the run's parameters.
+    Rigid,
+}
+
 /// The options of `slipsearch sim`.
 #[derive(Args)]
 pub(crate) struct SimArgs {
@@ -29,6 +39,9 @@ pub(crate) struct SimArgs {
     /// 2: planar (sagittal) model; 3: 3-D, each plane with its own look-up.
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3))]
     dim: u8,
+    /// The plant: the SLIP, or the rigid-body model with its attitude loop.
+    #[arg(long, value_enum, default_value_t = PlantKind::Slip)]
+    plant: PlantKind,
     /// Length of the run (s).
     #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
     duration: f64,
@@ -173,7 +186,14 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
             solved.gains().map_err(|e| Failure::Solve(e.to_string()))?
         }
     };
-    let result = sim::run(&p, config, gains, &scenario).map_err(|e| input(e.to_string()))?;
+    let result = match args.plant {
+        PlantKind::Slip => sim::run(&p, config, gains, &scenario),
+        PlantKind::Rigid => {
+            let rigid = slipsearch::rigid::RigidParams::from_slip(&p);
+            sim::run_rigid(&p, &rigid, config, gains, &scenario)
+        }
+    }
+    .map_err(|e| input(e.to_string()))?;
     let summary = output::Summary::new(&result, &scenario, p.s_max);
     if args.model.json {
         print_json(&summary)?;

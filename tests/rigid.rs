@@ -214,3 +214,105 @@ fn the_rigid_hop_approaches_the_slip_map_as_the_foot_mass_vanishes() {
     }
     assert!(errors[3] < 2e-3 * errors[0].max(1.0), "{errors:?}");
 }
+
+mod closed_loop {
+    use slipsearch::controller::Target;
+    use slipsearch::gaintable::GainTable;
+    use slipsearch::params::Params;
+    use slipsearch::rigid::RigidParams;
+    use slipsearch::sim::{self, Ground, GroundStep, Push, Scenario, SimResult};
+    use std::path::Path;
+
+    const TARGET: Target = Target {
+        h_d: 1.1,
+        v_x: 0.5,
+        v_y: 0.0,
+    };
+
+    fn run(scenario: &Scenario) -> SimResult {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/gains_pogox.csv");
+        let table = GainTable::from_csv_path(&path).unwrap();
+        let p = Params::pogox();
+        let rigid = RigidParams::pogox_rigid();
+        let r = sim::run_rigid(&p, &rigid, p.controller(), table.gains(), scenario).unwrap();
+        assert!(!r.fell, "fell: {:?}", r.failure);
+        r
+    }
+
+    /// The steady apex velocity of undisturbed hopping on the rigid plant
+    /// (m/s): the SLIP's gains leave it below the target by the S2S model
+    /// mismatch (deadbeat: A + B K = 0, so the error settles at δ).
+    fn steady(r: &SimResult) -> f64 {
+        let tail = &r.apexes[r.apexes.len() - 4..];
+        tail.iter().map(|a| a.vx).sum::<f64>() / tail.len() as f64
+    }
+
+    #[test]
+    fn twenty_seconds_of_hopping_on_the_rigid_plant() {
+        let r = run(&Scenario::new(20.0, TARGET));
+        assert!(r.t_end >= 20.0 - 1e-9 && r.apexes.len() >= 13);
+        let v = steady(&r);
+        for a in &r.apexes[2..] {
+            assert!((a.z - 1.1).abs() < 0.01, "apex {a:?}");
+            assert!((a.vx - v).abs() < 0.01, "apex {a:?}, steady {v}");
+        }
+        // The mismatch: about 0.13 m/s below the target, and the
+        // prediction error says so.
+        assert!((0.35..0.40).contains(&v), "steady vx {v}");
+        let e = sim::prediction_errors(&r);
+        let late = e.steps[4..].iter().map(|s| s.delta[0].unwrap());
+        for d in late {
+            assert!(
+                (d - (v - 0.5)).abs() < 0.02,
+                "δ {d}, steady offset {}",
+                v - 0.5
+            );
+        }
+        assert!(e.max_abs < 0.15, "{}", e.max_abs);
+        assert!(r.max_compression < 0.1);
+    }
+
+    #[test]
+    fn a_10_n_push_is_recovered_within_three_apexes() {
+        let mut s = Scenario::new(12.0, TARGET);
+        let base = steady(&run(&s));
+        s.pushes.push(Push {
+            force: [10.0, 0.0],
+            start: 3.0,
+            duration: 0.1,
+        });
+        let r = run(&s);
+        let i = r.apexes.iter().position(|a| a.t > 3.0).unwrap();
+        // The push shows at the first apex, is mostly gone by the second.
+        assert!(r.apexes[i].vx - base > 0.4, "{:?}", r.apexes[i]);
+        for a in &r.apexes[i + 1..] {
+            assert!((a.vx - base).abs() < 0.1, "{a:?} vs steady {base}");
+        }
+        assert!((r.apexes[i + 2].vx - base).abs() < 0.02);
+    }
+
+    #[test]
+    fn the_012_m_step_up_keeps_the_apex_within_5_cm() {
+        let mut s = Scenario::new(12.0, TARGET);
+        s.ground = Ground::new(vec![GroundStep { x: 2.0, rise: 0.12 }]).unwrap();
+        let r = run(&s);
+        assert!(r.footholds.iter().any(|f| f[2] == 0.12));
+        for a in &r.apexes {
+            assert!((a.z - 1.1).abs() < 0.05, "{a:?}");
+        }
+    }
+
+    #[test]
+    fn the_slip_plant_predicts_itself_better() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/gains_pogox.csv");
+        let table = GainTable::from_csv_path(&path).unwrap();
+        let p = Params::pogox();
+        let s = Scenario::new(10.0, TARGET);
+        let slip = sim::run(&p, p.controller(), table.gains(), &s).unwrap();
+        let e = sim::prediction_errors(&slip);
+        let rigid = sim::prediction_errors(&run(&s));
+        assert!(e.steps.len() >= 6);
+        assert!(e.max_abs < 0.02, "SLIP δ {}", e.max_abs);
+        assert!(rigid.max_abs > 5.0 * e.max_abs);
+    }
+}

@@ -525,6 +525,61 @@ pub fn run(
     gains: Gains<'_>,
     scenario: &Scenario,
 ) -> Result<SimResult, ScenarioError> {
+    check_run(params, &config, scenario)?;
+    let plant = SlipPlant::new(
+        params,
+        scenario.start_height,
+        scenario.start_velocity,
+        scenario.lag,
+        scenario.ground.clone(),
+    );
+    let z_g = scenario.ground.level(0.0);
+    let ctl = Controller::new(config, gains, z_g)?;
+    Ok(run_with(plant, ctl, scenario))
+}
+
+/// Runs `scenario` with the controller `config` reading `gains` (designed
+/// on the SLIP of `params`) against the rigid-body model `rigid`
+/// ([`RigidPlant`](crate::rigid::RigidPlant)), started at the apex with
+/// the leg at `θn`. The attitude loop is the rigid plant's lag: a scenario
+/// with `lag` > 0 is refused.
+pub fn run_rigid(
+    params: &Params,
+    rigid: &crate::rigid::RigidParams,
+    config: controller::Config,
+    gains: Gains<'_>,
+    scenario: &Scenario,
+) -> Result<SimResult, ScenarioError> {
+    use crate::rigid::{Drive, RigidPlant, RigidStart};
+    check_run(params, &config, scenario)?;
+    rigid.validate().map_err(|e| ScenarioError::Invalid {
+        what: "--plant rigid",
+        why: e.to_string(),
+    })?;
+    if scenario.lag != 0.0 {
+        return Err(ScenarioError::Invalid {
+            what: "--lag",
+            why: "the rigid plant's attitude loop is its lag; --lag is for the SLIP plant".into(),
+        });
+    }
+    let v = scenario.start_velocity;
+    let start = RigidStart::new(
+        [0.0, 0.0, scenario.start_height],
+        [v[0], v[1], 0.0],
+        [params.theta_n, 0.0],
+    );
+    let plant = RigidPlant::new(rigid, &start, Drive::Attitude, scenario.ground.clone());
+    let z_g = scenario.ground.level(0.0);
+    let ctl = Controller::new(config, gains, z_g)?;
+    Ok(run_with(plant, ctl, scenario))
+}
+
+/// The checks of a run common to every plant.
+fn check_run(
+    params: &Params,
+    config: &controller::Config,
+    scenario: &Scenario,
+) -> Result<(), ScenarioError> {
     scenario.validate()?;
     if !config.lateral
         && (scenario.target.v_y != 0.0
@@ -573,16 +628,7 @@ pub fn run(
             ),
         });
     }
-    let plant = SlipPlant::new(
-        params,
-        scenario.start_height,
-        scenario.start_velocity,
-        scenario.lag,
-        scenario.ground.clone(),
-    );
-    let z_g = scenario.ground.level(0.0);
-    let ctl = Controller::new(config, gains, z_g)?;
-    Ok(run_with(plant, ctl, scenario))
+    Ok(())
 }
 
 /// A continuous plant the controller can be run against: the SLIP
@@ -764,6 +810,52 @@ fn run_with<P: Plant>(mut plant: P, mut ctl: Controller<'_>, scenario: &Scenario
         });
     }
     out
+}
+
+/// The S2S prediction error of one step (paper eq. 18), per plane.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PredictionError {
+    /// Time of the decision's apex (s).
+    pub t: f64,
+    /// `δ_k = xd_{k+1} − (A e_k + B (u_k − u*) + v_d)`, `e_k = xd_k − v_d`,
+    /// per plane `(x, y)` (m/s); `null` where the look-up failed.
+    pub delta: [Option<f64>; 2],
+}
+
+/// The S2S prediction errors of a run and their bound.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PredictionErrors {
+    /// One per pair of consecutive apex decisions.
+    pub steps: Vec<PredictionError>,
+    /// `max_k |δ_k|` over both planes (m/s), 0 without steps.
+    pub max_abs: f64,
+}
+
+/// The S2S prediction error of each step of `result`: the decisions carry
+/// the measured apex velocity `xd_k`, the target `v_d`, the command `u_k`
+/// and the table's `A`, `B`, `u*`; the next decision's measured velocity
+/// is `xd_{k+1}`. Steps whose target changed in between are left out (the
+/// prediction is about one orbit).
+pub fn prediction_errors(result: &SimResult) -> PredictionErrors {
+    let mut steps = Vec::new();
+    let mut max_abs: f64 = 0.0;
+    for w in result.decisions.windows(2) {
+        let (k, next) = (&w[0], &w[1]);
+        if k.target != next.target {
+            continue;
+        }
+        let delta: [Option<f64>; 2] = core::array::from_fn(|i| {
+            let (a, b, u_star) = (k.a[i]?, k.b[i]?, k.u_star[i]?);
+            let v_d = k.target[i];
+            let predicted = a * (k.velocity[i] - v_d) + b * (k.u[i] - u_star) + v_d;
+            Some(next.velocity[i] - predicted)
+        });
+        for d in delta.iter().flatten() {
+            max_abs = max_abs.max(d.abs());
+        }
+        steps.push(PredictionError { t: k.t, delta });
+    }
+    PredictionErrors { steps, max_abs }
 }
 
 fn decision(a: &controller::ApexDecision) -> Decision {

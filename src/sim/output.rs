@@ -42,6 +42,10 @@ pub struct Summary<'a> {
     pub ground_steps: &'a [GroundStep],
     /// The target changes.
     pub retargets: &'a [Retarget],
+    /// The S2S prediction error of each step and its bound
+    /// ([`super::prediction_errors`]): the model mismatch the error
+    /// invariant set must absorb.
+    pub prediction_errors: super::PredictionErrors,
 }
 
 impl<'a> Summary<'a> {
@@ -65,6 +69,7 @@ impl<'a> Summary<'a> {
             pushes: &scenario.pushes,
             ground_steps: scenario.ground.steps(),
             retargets: &scenario.retargets,
+            prediction_errors: super::prediction_errors(result),
         }
     }
 
@@ -90,6 +95,11 @@ impl<'a> Summary<'a> {
             self.thrust_min,
             self.thrust_max,
             self.impulse
+        );
+        s += &format!(
+            "S2S prediction error: max |δ| {:.4} m/s over {} steps\n",
+            self.prediction_errors.max_abs,
+            self.prediction_errors.steps.len()
         );
         let f = self.flags;
         if f.table_clamped + f.table_failed + f.saturated + f.invalid_measurement > 0 {
