@@ -59,6 +59,9 @@
 //! * [`sim`]: the controller in closed loop against the planar or 3-D SLIP
 //!   with the command held between ticks: pushes, stepped ground, attitude
 //!   lag, sensor noise, target changes.
+//! * [`rigid`]: the rigid-body PogoX of the paper's Section III (floating
+//!   base, prismatic leg, plastic impacts, rotors and the attitude loop) as
+//!   a second plant ([`sim::run_rigid`]).
 //!
 //! ```
 //! use slipsearch::controller::Target;

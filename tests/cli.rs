@@ -1017,3 +1017,45 @@ fn sim_fall_exits_one_with_the_reason() {
         .contains("below the touchdown height"));
     assert!(run.stderr.contains("the robot fell"));
 }
+
+#[test]
+fn sim_runs_the_rigid_plant_and_reports_the_prediction_error() {
+    let table = gains_csv();
+    let args = |plant: &str| {
+        ok(&[
+            "sim",
+            "--table",
+            &table,
+            "--height",
+            "1.1",
+            "--vel",
+            "0.5",
+            "--duration",
+            "8",
+            "--plant",
+            plant,
+            "--json",
+        ])
+    };
+    let slip = parse_json(&args("slip"));
+    let rigid = parse_json(&args("rigid"));
+    assert_eq!(rigid["fell"], false);
+    let bound = |j: &Value| j["prediction_errors"]["max_abs"].as_f64().unwrap();
+    // The SLIP plant is the table's model; the rigid one is not.
+    assert!(bound(&slip) < 0.01, "{}", bound(&slip));
+    assert!(
+        bound(&rigid) > 0.1 && bound(&rigid) < 0.2,
+        "{}",
+        bound(&rigid)
+    );
+    let steps = rigid["prediction_errors"]["steps"].as_array().unwrap();
+    assert!(steps.len() >= 4);
+    let last = steps.last().unwrap()["delta"][0].as_f64().unwrap();
+    assert!((-0.14..-0.12).contains(&last), "{last}");
+    bad_input(
+        &[
+            "sim", "--table", &table, "--height", "1.1", "--plant", "rigid", "--lag", "0.02",
+        ],
+        &["--lag", "rigid"],
+    );
+}

@@ -12,7 +12,10 @@
 //! A [`Scenario`] holds what a run varies: duration, target and its changes,
 //! horizontal force pulses, a piecewise-constant ground, an attitude lag and
 //! sensor noise. The plant is the 3-D SLIP ([`SlipPlant`]); planar runs are
-//! its special case with no lateral motion. A run that fails physically (the
+//! its special case with no lateral motion. [`run_rigid`] runs the same
+//! loop against the rigid-body model ([`crate::rigid`]);
+//! [`prediction_errors`] measures how far either plant strays from the
+//! S2S model the gains were designed on. A run that fails physically (the
 //! mass reaches the ground, a foot strikes a step's riser, a phase lasts
 //! over 10 s) ends there and is reported as a fall, with the reason.
 
