@@ -62,6 +62,9 @@
 //! * [`sim`]: the controller in closed loop against the planar or 3-D SLIP
 //!   with the command held between ticks: pushes, stepped ground, attitude
 //!   lag, sensor noise, target changes.
+//! * [`rigid`]: the rigid-body PogoX of the paper's Section III (floating
+//!   base, prismatic leg, plastic impacts, rotors and the attitude loop) as
+//!   a second plant ([`sim::run_rigid`]).
 //!
 //! ```
 //! use slipsearch::controller::Target;
@@ -121,6 +124,7 @@ pub mod orbit;
 pub mod params;
 pub mod plot;
 pub mod report;
+pub mod rigid;
 pub mod roots;
 pub mod s2s;
 pub mod sim;
