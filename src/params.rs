@@ -118,6 +118,7 @@ impl Params {
             rate_hz: crate::controller::Config::RATE_HZ,
             yaw: 0.0,
             lateral: false,
+            bias_correction: false,
         }
     }
 

@@ -74,6 +74,10 @@ pub(crate) struct SimArgs {
     /// Touchdown-angle saturation (rad, or degrees with a deg suffix).
     #[arg(long = "u-max", default_value = "0.35", allow_hyphen_values = true)]
     u_max: String,
+    /// Correct the constant part of the S2S prediction error (the median of
+    /// the last five steps' errors), e.g. for a plant that is not the SLIP.
+    #[arg(long = "bias-correction")]
+    bias_correction: bool,
     /// Write the trajectory (one row per tick) as CSV here.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
@@ -141,6 +145,7 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
     scenario.record = args.out.is_some() || args.plot.is_some();
     let mut config = p.controller();
     config.lateral = spatial;
+    config.bias_correction = args.bias_correction;
     config.rate_hz = finite("rate", args.rate)?;
     config.u_max = slipsearch::params::parse_angle(&args.u_max).ok_or_else(|| {
         input(format!(

@@ -84,12 +84,17 @@ fn hundred_thousand_ticks_allocate_nothing() {
     let p = Params::pogox();
     let gains = compiled_gains();
     let mut ctl = Controller::new(p.controller(), gains, 0.0).unwrap();
+    let mut with_bias = p.controller();
+    with_bias.bias_correction = true;
+    let mut biased = Controller::new(with_bias, gains, 0.0).unwrap();
     ctl.tick(&ms[0]);
+    biased.tick(&ms[0]);
     let mut checksum = 0.0;
     let before = allocations();
     for k in 0..100_000 {
         let cmd = ctl.tick(&ms[k % ms.len()]);
         checksum += cmd.thrust + cmd.pitch;
+        checksum += biased.tick(&ms[k % ms.len()]).pitch;
     }
     let after = allocations();
     assert!(checksum.is_finite() && checksum > 100_000.0 * 15.0);
@@ -100,7 +105,7 @@ fn hundred_thousand_ticks_allocate_nothing() {
     assert_eq!(
         after - before,
         0,
-        "100 000 ticks allocated {} times",
+        "100 000 ticks (twice) allocated {} times",
         after - before
     );
 }

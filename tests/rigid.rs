@@ -230,13 +230,50 @@ mod closed_loop {
     };
 
     fn run(scenario: &Scenario) -> SimResult {
+        run_with(scenario, false)
+    }
+
+    fn run_with(scenario: &Scenario, bias_correction: bool) -> SimResult {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/gains_pogox.csv");
         let table = GainTable::from_csv_path(&path).unwrap();
         let p = Params::pogox();
         let rigid = RigidParams::pogox_rigid();
-        let r = sim::run_rigid(&p, &rigid, p.controller(), table.gains(), scenario).unwrap();
+        let mut c = p.controller();
+        c.bias_correction = bias_correction;
+        let r = sim::run_rigid(&p, &rigid, c, table.gains(), scenario).unwrap();
         assert!(!r.fell, "fell: {:?}", r.failure);
         r
+    }
+
+    /// With the bias correction the rigid robot meets the figures
+    /// against the target itself: 20 s on target, the push back within
+    /// 0.1 m/s of 0.5 m/s within three apexes, the step within 5 cm.
+    #[test]
+    fn with_bias_correction_the_rigid_plant_holds_the_target() {
+        let r = run_with(&Scenario::new(20.0, TARGET), true);
+        for a in &r.apexes[6..] {
+            assert!((a.vx - 0.5).abs() < 0.01, "apex {a:?}");
+            assert!((a.z - 1.1).abs() < 0.01, "apex {a:?}");
+        }
+        let mut s = Scenario::new(12.0, TARGET);
+        s.pushes.push(Push {
+            force: [10.0, 0.0],
+            start: 3.0,
+            duration: 0.1,
+        });
+        let r = run_with(&s, true);
+        let i = r.apexes.iter().position(|a| a.t > 3.1).unwrap();
+        assert!(r.apexes[i].vx - 0.5 > 0.4, "{:?}", r.apexes[i]);
+        for a in &r.apexes[i + 1..] {
+            assert!((a.vx - 0.5).abs() < 0.1, "{a:?}");
+        }
+        let mut s = Scenario::new(12.0, TARGET);
+        s.ground = Ground::new(vec![GroundStep { x: 2.0, rise: 0.12 }]).unwrap();
+        let r = run_with(&s, true);
+        assert!(r.footholds.iter().any(|f| f[2] == 0.12));
+        for a in &r.apexes {
+            assert!((a.z - 1.1).abs() < 0.05, "{a:?}");
+        }
     }
 
     /// The steady apex velocity of undisturbed hopping on the rigid plant

@@ -506,3 +506,28 @@ fn runs_too_long_or_starting_in_the_ground_are_refused() {
     let e = sim::run(&p, c, t.gains(), &Scenario::new(10.0, TARGET)).unwrap_err();
     assert!(e.to_string().contains("ticks"), "{e}");
 }
+
+/// The bias correction removes the sampled loop's own small offset on the
+/// SLIP plant (1.6e-3 m/s at 200 Hz) and leaves a push recovery as fast.
+#[test]
+fn bias_correction_removes_the_steady_offset() {
+    let p = Params::pogox();
+    let t = table();
+    let mut c = p.controller();
+    c.bias_correction = true;
+    let mut sc = Scenario::new(12.0, TARGET);
+    sc.pushes.push(push_at([10.0, 0.0], 3.0));
+    let r = sim::run(&p, c, t.gains(), &sc).unwrap();
+    let k = first_apex_after(&r.apexes, 3.1);
+    assert!(
+        (r.apexes[k + 1].vx - 0.5).abs() < 0.05,
+        "{:?}",
+        r.apexes[k + 1]
+    );
+    for a in &r.apexes[k + 3..] {
+        assert!((a.vx - 0.5).abs() < 2e-4, "{a:?}");
+    }
+    let plain = run(&Scenario::new(12.0, TARGET), false);
+    let last = plain.apexes.last().unwrap();
+    assert!((last.vx - 0.5).abs() > 1e-3, "{last:?}");
+}

@@ -52,6 +52,15 @@
 //!   (lateral: `(0, 0)`), and is flagged.
 //! * A measurement or target that is not finite is not used: the tick holds
 //!   the last command (thrust within bounds, finite angles) and flags it.
+//!
+//! **Bias correction** (off by default: [`Config::bias_correction`]). On a
+//! robot that is not the SLIP each step misses the S2S prediction by a
+//! nearly constant `δ` (paper eq. 18), and the deadbeat law turns a constant
+//! `δ` into a constant velocity offset. With the correction on, each apex
+//! computes the prediction error of the step that ended there, `δ_k =
+//! xd_{k+1} − (A e_k + B (u_k − u*) + v_d)`, and adds `−δ̂/B` to the
+//! command, `δ̂` the median of the last five: the constant part goes in three
+//! steps, while a single disturbed step (a push) does not move the median.
 
 #![deny(
     clippy::std_instead_of_core,
@@ -141,6 +150,10 @@ pub struct Config {
     /// Whether the lateral plane is controlled (3-D); planar otherwise
     /// (`θy = 0`, no lateral look-up).
     pub lateral: bool,
+    /// Whether the constant part of the S2S prediction error is corrected
+    /// (off in the paper's controller; see [`Controller`]'s bias
+    /// correction).
+    pub bias_correction: bool,
 }
 
 impl Config {
@@ -371,6 +384,37 @@ pub struct Controller<'a> {
     apex: Option<ApexDecision>,
     /// Last successful look-up per plane.
     fallback: [Option<Lookup>; 2],
+    /// Per plane, what the last apex decision predicted from:
+    /// `(v_d, e, u − u*, A, B)`.
+    predicted: [Option<[f64; 5]>; 2],
+    /// Per plane, the last [`BIAS_WINDOW`] prediction errors (m/s), newest
+    /// last, NaN where not yet seen.
+    errors: [[f64; BIAS_WINDOW]; 2],
+}
+
+/// How many prediction errors the bias correction takes the median of.
+pub const BIAS_WINDOW: usize = 5;
+
+/// The median of the finite values of `xs` (NaN if none), without
+/// allocating: insertion sort of a copy.
+fn median(xs: &[f64; BIAS_WINDOW]) -> f64 {
+    let mut v = [0.0; BIAS_WINDOW];
+    let mut n = 0;
+    for &x in xs {
+        if x.is_finite() {
+            if let Some(slot) = v.get_mut(n) {
+                *slot = x;
+                n += 1;
+            }
+        }
+    }
+    let v = v.get_mut(..n).unwrap_or(&mut []);
+    v.sort_unstable_by(|a, b| a.total_cmp(b));
+    match (v.get(n / 2), n % 2) {
+        (None, _) => f64::NAN,
+        (Some(&m), 1) => m,
+        (Some(&m), _) => 0.5 * (m + v.get(n / 2 - 1).copied().unwrap_or(m)),
+    }
 }
 
 impl<'a> Controller<'a> {
@@ -411,6 +455,8 @@ impl<'a> Controller<'a> {
             last,
             apex: None,
             fallback: [None, None],
+            predicted: [None, None],
+            errors: [[f64::NAN; BIAS_WINDOW]; 2],
         })
     }
 
@@ -636,8 +682,33 @@ impl<'a> Controller<'a> {
                     *fallback
                 }
             };
+            // The S2S prediction error of the step that ends here,
+            // δ = xd − (A e + B (u − u*) + v_d) (paper eq. 18).
+            let (Some(predicted), Some(errors)) =
+                (self.predicted.get_mut(plane), self.errors.get_mut(plane))
+            else {
+                continue;
+            };
+            if let Some([v_prev, e, du, a, b]) = predicted.take() {
+                let delta = v - (a * e + b * du + v_prev);
+                errors.rotate_left(1);
+                if let Some(last) = errors.last_mut() {
+                    *last = delta;
+                }
+            }
+            let bias = match gains {
+                Some(l) if self.config.bias_correction && l.b != 0.0 => {
+                    let d = median(errors);
+                    if d.is_finite() {
+                        -d / l.b
+                    } else {
+                        0.0
+                    }
+                }
+                _ => 0.0,
+            };
             let raw = match gains {
-                Some(l) => l.u_star + l.k * (v - v_d),
+                Some(l) => l.u_star + l.k * (v - v_d) + bias,
                 None => *u_plane,
             };
             let max = self.config.u_max;
@@ -654,6 +725,7 @@ impl<'a> Controller<'a> {
             } else {
                 raw
             };
+            *predicted = gains.map(|l| [v_d, v - v_d, *u_plane - l.u_star, l.a, l.b]);
         }
         let (sx, _) = swing::sin_cos(u[0]);
         let (sy, _) = swing::sin_cos(u[1]);
