@@ -30,7 +30,8 @@ fn command(thrust: f64, roll: f64, pitch: f64) -> Command {
 }
 
 /// Advances `plant` to `t_end` in 1 ms chunks, calling `each` after every
-/// chunk; returns the events.
+/// chunk; returns the events (up to a fall, where it stops: a passive,
+/// tumbling robot may come down on its body).
 fn run_to(
     plant: &mut RigidPlant,
     t_end: f64,
@@ -40,11 +41,14 @@ fn run_to(
     let mut events = Vec::new();
     let n = (t_end / 1e-3).round() as usize;
     for i in 1..=n {
-        plant.start_tick(cmd, &mut events).unwrap();
-        plant
-            .advance(i as f64 * 1e-3, cmd, [0.0; 2], &mut events)
-            .unwrap();
-        each(plant);
+        let step = plant
+            .start_tick(cmd, &mut events)
+            .and_then(|()| plant.advance(i as f64 * 1e-3, cmd, [0.0; 2], &mut events));
+        match step {
+            Ok(()) => each(plant),
+            Err(slipsearch::sim::SimError::MassOnGround { .. }) => break,
+            Err(e) => panic!("{e}"),
+        }
     }
     events
 }
@@ -352,4 +356,38 @@ mod closed_loop {
         assert!(e.max_abs < 0.02, "SLIP δ {}", e.max_abs);
         assert!(rigid.max_abs > 5.0 * e.max_abs);
     }
+}
+
+/// A spring too soft to carry the robot: the body comes down to the
+/// ground, and the run says so instead of sinking through it.
+#[test]
+fn a_leg_that_folds_is_a_fall() {
+    use slipsearch::controller::Target;
+    use slipsearch::gaintable::GainTable;
+    use slipsearch::sim::{self, Scenario};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/gains_pogox.csv");
+    let table = GainTable::from_csv_path(&path).unwrap();
+    let mut p = slipsearch::params::Params::pogox();
+    p.k = 1.0;
+    let rigid = RigidParams::from_slip(&p);
+    let target = Target {
+        h_d: 1.1,
+        v_x: 0.5,
+        v_y: 0.0,
+    };
+    let r = sim::run_rigid(
+        &p,
+        &rigid,
+        p.controller(),
+        table.gains(),
+        &Scenario::new(3.0, target),
+    )
+    .unwrap();
+    assert!(r.fell);
+    assert!(
+        matches!(r.failure, Some(sim::SimError::MassOnGround { .. })),
+        "{:?}",
+        r.failure
+    );
+    assert!(r.t_end < 1.5);
 }

@@ -429,6 +429,12 @@ impl RigidPlant {
                         Stop::End => {}
                         Stop::Event(0) => self.apex(events),
                         Stop::Event(1) => self.touch_down(s.level, events)?,
+                        Stop::Event(4) => {
+                            return Err(SimError::MassOnGround {
+                                t: self.t,
+                                x: self.y[ix::P],
+                            })
+                        }
                         Stop::Event(_) => self.restretch()?,
                     }
                 }
@@ -488,7 +494,7 @@ struct FlightSys<'a> {
     input: Inputs,
     stretch: Stretch,
     ascent: bool,
-    events: [EventSpec; 4],
+    events: [EventSpec; 5],
 }
 
 impl<'a> FlightSys<'a> {
@@ -521,7 +527,7 @@ impl<'a> FlightSys<'a> {
             input,
             stretch,
             ascent,
-            events: [falling, falling.sampled(kappa), falling, falling],
+            events: [falling, falling.sampled(kappa), falling, falling, falling],
         }
     }
 }
@@ -551,6 +557,9 @@ impl System<N> for FlightSys<'_> {
         g[1] = k.foot.z - s.level + if self.ascent { ASCENT_ALLOWANCE } else { 0.0 };
         g[2] = k.foot.x - s.x_lo;
         g[3] = s.x_hi - k.foot.x;
+        // The body itself reaching the ground (a leg folded past its
+        // length, e.g. too soft a spring): a fall.
+        g[4] = y[ix::P + 2] - s.level;
     }
 }
 
