@@ -578,10 +578,7 @@ impl Figure for OrbitFigure<'_> {
         let yr = padded(theta.iter().map(|p| p.1), 0.08);
         let mut chart = time_chart(&areas[1], "(b) leg angle", "theta (deg)", &times, &yr)?;
         phase_marks(&mut chart, t_td, t_lo, &yr)?;
-        chart
-            .draw_series(LineSeries::new(theta, THETA_COLOR.stroke_width(2)))?
-            .label("leg angle theta")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], THETA_COLOR));
+        labelled_line(&mut chart, theta, THETA_COLOR, 2, "leg angle theta")?;
         legend(&mut chart, SeriesLabelPosition::LowerRight)?;
 
         // (c) thrust with its limits.
@@ -591,10 +588,7 @@ impl Figure for OrbitFigure<'_> {
         let mut chart = time_chart(&areas[2], "(c) thrust", "thrust (N)", &times, &yr)?;
         phase_marks(&mut chart, t_td, t_lo, &yr)?;
         thrust_limits(&mut chart, &times, f_min, f_max)?;
-        chart
-            .draw_series(LineSeries::new(thrust, THRUST_COLOR.stroke_width(2)))?
-            .label("thrust F_t")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], THRUST_COLOR));
+        labelled_line(&mut chart, thrust, THRUST_COLOR, 2, "thrust F_t")?;
         legend(&mut chart, SeriesLabelPosition::LowerRight)?;
 
         // (d) ground force.
@@ -603,14 +597,8 @@ impl Figure for OrbitFigure<'_> {
         let yr = padded(fz.iter().chain(&fx).map(|p| p.1).chain([0.0]), 0.08);
         let mut chart = time_chart(&areas[3], "(d) ground force", "force (N)", &times, &yr)?;
         phase_marks(&mut chart, t_td, t_lo, &yr)?;
-        chart
-            .draw_series(LineSeries::new(fz, FZ_COLOR.stroke_width(2)))?
-            .label("vertical F_z")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], FZ_COLOR));
-        chart
-            .draw_series(LineSeries::new(fx, FX_COLOR.stroke_width(2)))?
-            .label("horizontal F_x")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], FX_COLOR));
+        labelled_line(&mut chart, fz, FZ_COLOR, 2, "vertical F_z")?;
+        labelled_line(&mut chart, fx, FX_COLOR, 2, "horizontal F_x")?;
         legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         Ok(())
     }
@@ -653,6 +641,21 @@ fn chart_with<'a, DB: DrawingBackend>(
         .axis_desc_style((FAMILY, LABEL_PX))
         .draw()?;
     Ok(chart)
+}
+
+/// One line series with its legend entry (a swatch in its colour).
+fn labelled_line<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    points: Vec<(f64, f64)>,
+    colour: RGBColor,
+    width: u32,
+    label: &str,
+) -> Result<(), DrawError<DB>> {
+    chart
+        .draw_series(LineSeries::new(points, colour.stroke_width(width)))?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+    Ok(())
 }
 
 /// Horizontal lines at the thrust bounds `F_min` and `F_max` (N), labelled.
@@ -965,19 +968,10 @@ impl Figure for SimFigure<'_> {
         let yr = padded(all, 0.08);
         let mut chart = chart_with(&areas[0], "(a) leg angle", time, "theta (deg)", &times, &yr)?;
         self.marks(&mut chart, &yr)?;
-        chart
-            .draw_series(LineSeries::new(cmd, LIMIT_COLOR.stroke_width(1)))?
-            .label("commanded theta_x")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], LIMIT_COLOR));
-        chart
-            .draw_series(LineSeries::new(real, THETA_COLOR.stroke_width(2)))?
-            .label("leg theta_x")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], THETA_COLOR));
+        labelled_line(&mut chart, cmd, LIMIT_COLOR, 1, "commanded theta_x")?;
+        labelled_line(&mut chart, real, THETA_COLOR, 2, "leg theta_x")?;
         if lateral {
-            chart
-                .draw_series(LineSeries::new(lat, LATERAL_COLOR.stroke_width(2)))?
-                .label("leg theta_y")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], LATERAL_COLOR));
+            labelled_line(&mut chart, lat, LATERAL_COLOR, 2, "leg theta_y")?;
         }
         legend(&mut chart, SeriesLabelPosition::LowerRight)?;
 
@@ -988,10 +982,7 @@ impl Figure for SimFigure<'_> {
         let mut chart = chart_with(&areas[1], "(b) thrust", time, "thrust (N)", &times, &yr)?;
         self.marks(&mut chart, &yr)?;
         thrust_limits(&mut chart, &times, f_min, f_max)?;
-        chart
-            .draw_series(LineSeries::new(thrust, THRUST_COLOR.stroke_width(2)))?
-            .label("thrust command F_t")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], THRUST_COLOR));
+        labelled_line(&mut chart, thrust, THRUST_COLOR, 2, "thrust command F_t")?;
         legend(&mut chart, SeriesLabelPosition::LowerRight)?;
 
         // (c) velocity: continuous, apex values marked, target.
@@ -1013,14 +1004,8 @@ impl Figure for SimFigure<'_> {
             &yr,
         )?;
         self.marks(&mut chart, &yr)?;
-        chart
-            .draw_series(LineSeries::new(tx, TARGET_COLOR.stroke_width(1)))?
-            .label("target")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], TARGET_COLOR));
-        chart
-            .draw_series(LineSeries::new(vx, PATH_COLOR.stroke_width(2)))?
-            .label("xd")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PATH_COLOR));
+        labelled_line(&mut chart, tx, TARGET_COLOR, 1, "target")?;
+        labelled_line(&mut chart, vx, PATH_COLOR, 2, "xd")?;
         chart.draw_series(
             r.apexes
                 .iter()
@@ -1028,10 +1013,7 @@ impl Figure for SimFigure<'_> {
         )?;
         if lateral {
             chart.draw_series(LineSeries::new(ty, TARGET_COLOR.stroke_width(1)))?;
-            chart
-                .draw_series(LineSeries::new(vy, LATERAL_COLOR.stroke_width(2)))?
-                .label("yd")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], LATERAL_COLOR));
+            labelled_line(&mut chart, vy, LATERAL_COLOR, 2, "yd")?;
             chart.draw_series(
                 r.apexes
                     .iter()
@@ -1054,14 +1036,8 @@ impl Figure for SimFigure<'_> {
             ))?
             .label("target apex h_d")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], TARGET_COLOR));
-        chart
-            .draw_series(LineSeries::new(ground, STEP_COLOR.stroke_width(2)))?
-            .label("ground under the mass")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], STEP_COLOR));
-        chart
-            .draw_series(LineSeries::new(z, PATH_COLOR.stroke_width(2)))?
-            .label("z")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PATH_COLOR));
+        labelled_line(&mut chart, ground, STEP_COLOR, 2, "ground under the mass")?;
+        labelled_line(&mut chart, z, PATH_COLOR, 2, "z")?;
         legend(&mut chart, SeriesLabelPosition::LowerRight)?;
 
         // (e) ground force.
@@ -1077,14 +1053,8 @@ impl Figure for SimFigure<'_> {
             &yr,
         )?;
         self.marks(&mut chart, &yr)?;
-        chart
-            .draw_series(LineSeries::new(fz, FZ_COLOR.stroke_width(2)))?
-            .label("vertical F_z")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], FZ_COLOR));
-        chart
-            .draw_series(LineSeries::new(fx, FX_COLOR.stroke_width(2)))?
-            .label("horizontal F_x")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], FX_COLOR));
+        labelled_line(&mut chart, fz, FZ_COLOR, 2, "vertical F_z")?;
+        labelled_line(&mut chart, fx, FX_COLOR, 2, "horizontal F_x")?;
         legend(&mut chart, SeriesLabelPosition::UpperRight)?;
 
         // (f) path over the ground.
@@ -1102,14 +1072,8 @@ impl Figure for SimFigure<'_> {
         profile.push((xr.end, self.scenario.ground.level(xr.end)));
         let yr = padded(path.iter().chain(&profile).map(|p| p.1), 0.05);
         let mut chart = chart_with(&areas[5], "(f) path", "x (m)", "z (m)", &xr, &yr)?;
-        chart
-            .draw_series(LineSeries::new(profile, STEP_COLOR.stroke_width(2)))?
-            .label("ground")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], STEP_COLOR));
-        chart
-            .draw_series(LineSeries::new(path, PATH_COLOR.stroke_width(2)))?
-            .label("mass")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PATH_COLOR));
+        labelled_line(&mut chart, profile, STEP_COLOR, 2, "ground")?;
+        labelled_line(&mut chart, path, PATH_COLOR, 2, "mass")?;
         legend(&mut chart, SeriesLabelPosition::LowerRight)?;
         Ok(())
     }

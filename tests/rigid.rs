@@ -7,7 +7,7 @@ use slipsearch::map::{Apex, PoincareMap};
 use slipsearch::params::Params;
 use slipsearch::rigid::model::ix;
 use slipsearch::rigid::{Drive, RigidParams, RigidPlant, RigidStart};
-use slipsearch::sim::{Ground, PlantEvent};
+use slipsearch::sim::{Ground, Plant, PlantEvent};
 use slipsearch::swing::Swing;
 
 /// Relative energy and momentum error allowed (issue #6).

@@ -8,8 +8,8 @@ use slipsearch::gaintable::GainTable;
 use slipsearch::map::{Apex, PoincareMap};
 use slipsearch::params::Params;
 use slipsearch::sim::{
-    self, ApexRecord, Ground, GroundStep, Noise, PlantEvent, Push, Retarget, Scenario, SimResult,
-    SlipPlant,
+    self, ApexRecord, Ground, GroundStep, Noise, Plant, PlantEvent, Push, Retarget, Scenario,
+    SimResult, SlipPlant,
 };
 use std::path::Path;
 

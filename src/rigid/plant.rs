@@ -21,16 +21,9 @@ use crate::controller::{Command, Phase};
 use crate::integrate::{
     Direction, Dopri5, EventSpec, Observer, Options, Span, Stop, System, MAX_EVENTS,
 };
-use crate::sim::{Ground, PlantEvent, SimError, Snapshot};
+use crate::sim::{Ground, PlantEvent, SimError, Snapshot, Stretch};
 use nalgebra::{UnitQuaternion, Vector3};
 
-/// Most time one phase may last (s), as in the SLIP plant.
-const PHASE_TIMEOUT: f64 = 10.0;
-/// Most plant events in one call of `advance` before the hop counts as
-/// collapsed.
-const MAX_EVENTS_PER_ADVANCE: usize = 64;
-/// A sentinel edge position for a ground segment that does not end (m).
-const FAR: f64 = 1e300;
 /// How far below the level the foot may go in ascent before it counts as
 /// touching down (m): above the stance drift, so that the liftoff state does
 /// not re-touch.
@@ -77,14 +70,6 @@ impl RigidStart {
             joint_rate: 0.0,
         }
     }
-}
-
-/// The stretch of ground under the foot in flight.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Stretch {
-    level: f64,
-    x_lo: f64,
-    x_hi: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -216,13 +201,7 @@ impl RigidPlant {
     }
 
     fn stretch_under_foot(&self) -> Stretch {
-        let foot = self.kinematics().foot;
-        let seg = self.ground.segment(foot.x);
-        Stretch {
-            level: seg.level,
-            x_lo: seg.x_lo.unwrap_or(-FAR),
-            x_hi: seg.x_hi.unwrap_or(FAR),
-        }
+        self.ground.stretch(self.kinematics().foot.x)
     }
 
     fn inputs(&self, force: [f64; 2]) -> Inputs {
@@ -248,40 +227,6 @@ impl RigidPlant {
             }
             _ => Vector3::zeros(),
         }
-    }
-
-    /// What the sensors would see (without noise): the robot's CoM.
-    pub fn snapshot(&self) -> Snapshot {
-        let (c, v) = self.model.com(&self.y);
-        let k = self.kinematics();
-        let q = model::attitude(&self.y);
-        let (phase, compression) = match self.mode {
-            Mode::Ascent(_) => (Phase::Ascent, 0.0),
-            Mode::Descent(_) => (Phase::Descent, 0.0),
-            Mode::Stance { .. } => (Phase::Stance, self.model.rest_length() - k.s),
-        };
-        let f = self.ground_force();
-        Snapshot {
-            t: self.t,
-            position: [c.x, c.y, c.z],
-            velocity: [v.x, v.y, v.z],
-            phase,
-            leg: model::leg_angles(&q),
-            compression,
-            ground_force: [f.x, f.y, f.z],
-            impulse: self.y[ix::IMPULSE],
-            ground: self.ground.level(c.x),
-        }
-    }
-
-    /// A new command at the start of a tick.
-    pub fn start_tick(
-        &mut self,
-        cmd: &Command,
-        _events: &mut Vec<PlantEvent>,
-    ) -> Result<(), SimError> {
-        self.attitude.set_command(cmd, self.t);
-        Ok(())
     }
 
     fn touch_down(&mut self, level: f64, events: &mut Vec<PlantEvent>) -> Result<(), SimError> {
@@ -356,123 +301,13 @@ impl RigidPlant {
             return Ok(());
         }
         let foot = self.kinematics().foot;
-        if new.level > old.level && foot.z < new.level {
-            let edge = if foot.x >= old.x_hi {
-                old.x_hi
-            } else {
-                old.x_lo
-            };
-            return Err(SimError::RiserStrike {
-                t: self.t,
-                x: edge,
-                depth: new.level - foot.z,
-            });
-        }
+        old.cross(new, foot.x, foot.z, self.t)?;
         self.mode = if ascent {
             Mode::Ascent(new)
         } else {
             Mode::Descent(new)
         };
         Ok(())
-    }
-
-    /// Advances to `t_end` (s) with the command held and the horizontal
-    /// external force `force` (N) on the body, the attitude loop updating
-    /// the rotors at its rate.
-    pub fn advance(
-        &mut self,
-        t_end: f64,
-        _cmd: &Command,
-        force: [f64; 2],
-        events: &mut Vec<PlantEvent>,
-    ) -> Result<(), SimError> {
-        let start_events = events.len();
-        let period = self.attitude.period();
-        loop {
-            if self.t - self.phase_start > PHASE_TIMEOUT {
-                return Err(SimError::PhaseTimeout { t: self.t });
-            }
-            if events.len() - start_events > MAX_EVENTS_PER_ADVANCE {
-                return Err(SimError::Collapsed { t: self.t });
-            }
-            if self.t >= t_end {
-                return Ok(());
-            }
-            // The attitude loop's period boundaries (a boundary within 1e-9 s
-            // counts as reached: tick and loop clocks differ by rounding).
-            let mut next = (self.loop_ticks as f64) * period;
-            if self.t >= next - 1e-9 {
-                if self.drive == Drive::Attitude {
-                    let w = Vector3::new(self.y[ix::W], self.y[ix::W + 1], self.y[ix::W + 2]);
-                    self.rotors = self.attitude.update(&self.y, &w);
-                }
-                self.loop_ticks += 1;
-                next = (self.loop_ticks as f64) * period;
-            }
-            let seg_end = if next < t_end - 1e-9 { next } else { t_end };
-            let input = self.inputs(force);
-            let span = Span {
-                t_end: seg_end,
-                breakpoints: &[],
-                h_max: f64::INFINITY,
-            };
-            match self.mode {
-                Mode::Ascent(s) | Mode::Descent(s) => {
-                    let ascent = matches!(self.mode, Mode::Ascent(_));
-                    let sys = FlightSys::new(&self.model, &self.y, input, s, ascent);
-                    let out = self
-                        .solver
-                        .solve(&sys, self.t, self.y, span, &mut ())
-                        .map_err(|source| SimError::Integrate { t: self.t, source })?;
-                    self.take(&out, seg_end);
-                    match out.stop {
-                        Stop::End => {}
-                        Stop::Event(0) => self.apex(events),
-                        Stop::Event(1) => self.touch_down(s.level, events)?,
-                        Stop::Event(4) => {
-                            return Err(SimError::MassOnGround {
-                                t: self.t,
-                                x: self.y[ix::P],
-                            })
-                        }
-                        Stop::Event(_) => self.restretch()?,
-                    }
-                }
-                Mode::Stance { pin } => {
-                    let sys = StanceSys {
-                        model: &self.model,
-                        input,
-                        pin,
-                    };
-                    if self.t == self.phase_start && sys.normal_force(&self.y) <= 0.0 {
-                        // The ground only pushes: a foot pulled up as it
-                        // lands leaves again at once.
-                        self.lift_off(events);
-                        continue;
-                    }
-                    let mut peaks = Peaks {
-                        min_s: self.y[ix::S],
-                    };
-                    let out = self
-                        .solver
-                        .solve(&sys, self.t, self.y, span, &mut peaks)
-                        .map_err(|source| SimError::Integrate { t: self.t, source })?;
-                    let min_s = peaks.min_s.min(out.y[ix::S]);
-                    self.take(&out, seg_end);
-                    events.push(PlantEvent::Compression {
-                        compression: self.model.rest_length() - min_s,
-                    });
-                    match out.stop {
-                        Stop::End => {}
-                        Stop::Event(0) => self.lift_off(events),
-                        Stop::Event(_) => {
-                            let (c, _) = self.model.com(&self.y);
-                            return Err(SimError::MassOnGround { t: self.t, x: c.x });
-                        }
-                    }
-                }
-            }
-        }
     }
 
     /// Takes the state an integration reached and renormalises the
@@ -619,19 +454,127 @@ impl Observer<N> for Peaks {
 }
 
 impl crate::sim::Plant for RigidPlant {
+    /// What the sensors would see (without noise): the robot's CoM.
     fn snapshot(&self) -> Snapshot {
-        RigidPlant::snapshot(self)
+        let (c, v) = self.model.com(&self.y);
+        let k = self.kinematics();
+        let q = model::attitude(&self.y);
+        let (phase, compression) = match self.mode {
+            Mode::Ascent(_) => (Phase::Ascent, 0.0),
+            Mode::Descent(_) => (Phase::Descent, 0.0),
+            Mode::Stance { .. } => (Phase::Stance, self.model.rest_length() - k.s),
+        };
+        let f = self.ground_force();
+        Snapshot {
+            t: self.t,
+            position: [c.x, c.y, c.z],
+            velocity: [v.x, v.y, v.z],
+            phase,
+            leg: model::leg_angles(&q),
+            compression,
+            ground_force: [f.x, f.y, f.z],
+            impulse: self.y[ix::IMPULSE],
+            ground: self.ground.level(c.x),
+        }
     }
-    fn start_tick(&mut self, cmd: &Command, events: &mut Vec<PlantEvent>) -> Result<(), SimError> {
-        RigidPlant::start_tick(self, cmd, events)
+
+    /// A new command at the start of a tick.
+    fn start_tick(&mut self, cmd: &Command, _events: &mut Vec<PlantEvent>) -> Result<(), SimError> {
+        self.attitude.set_command(cmd, self.t);
+        Ok(())
     }
+
+    /// Advances to `t_end` (s) with the command held and the horizontal
+    /// external force `force` (N) on the body, the attitude loop updating
+    /// the rotors at its rate.
     fn advance(
         &mut self,
         t_end: f64,
-        cmd: &Command,
+        _cmd: &Command,
         force: [f64; 2],
         events: &mut Vec<PlantEvent>,
     ) -> Result<(), SimError> {
-        RigidPlant::advance(self, t_end, cmd, force, events)
+        let start_events = events.len();
+        let period = self.attitude.period();
+        loop {
+            crate::sim::check_progress(self.t, self.phase_start, events.len() - start_events)?;
+            if self.t >= t_end {
+                return Ok(());
+            }
+            // The attitude loop's period boundaries (a boundary within 1e-9 s
+            // counts as reached: tick and loop clocks differ by rounding).
+            let mut next = (self.loop_ticks as f64) * period;
+            if self.t >= next - 1e-9 {
+                if self.drive == Drive::Attitude {
+                    let w = Vector3::new(self.y[ix::W], self.y[ix::W + 1], self.y[ix::W + 2]);
+                    self.rotors = self.attitude.update(&self.y, &w);
+                }
+                self.loop_ticks += 1;
+                next = (self.loop_ticks as f64) * period;
+            }
+            let seg_end = if next < t_end - 1e-9 { next } else { t_end };
+            let input = self.inputs(force);
+            let span = Span {
+                t_end: seg_end,
+                breakpoints: &[],
+                h_max: f64::INFINITY,
+            };
+            match self.mode {
+                Mode::Ascent(s) | Mode::Descent(s) => {
+                    let ascent = matches!(self.mode, Mode::Ascent(_));
+                    let sys = FlightSys::new(&self.model, &self.y, input, s, ascent);
+                    let out = self
+                        .solver
+                        .solve(&sys, self.t, self.y, span, &mut ())
+                        .map_err(|source| SimError::Integrate { t: self.t, source })?;
+                    self.take(&out, seg_end);
+                    match out.stop {
+                        Stop::End => {}
+                        Stop::Event(0) => self.apex(events),
+                        Stop::Event(1) => self.touch_down(s.level, events)?,
+                        Stop::Event(4) => {
+                            return Err(SimError::MassOnGround {
+                                t: self.t,
+                                x: self.y[ix::P],
+                            })
+                        }
+                        Stop::Event(_) => self.restretch()?,
+                    }
+                }
+                Mode::Stance { pin } => {
+                    let sys = StanceSys {
+                        model: &self.model,
+                        input,
+                        pin,
+                    };
+                    if self.t == self.phase_start && sys.normal_force(&self.y) <= 0.0 {
+                        // The ground only pushes: a foot pulled up as it
+                        // lands leaves again at once.
+                        self.lift_off(events);
+                        continue;
+                    }
+                    let mut peaks = Peaks {
+                        min_s: self.y[ix::S],
+                    };
+                    let out = self
+                        .solver
+                        .solve(&sys, self.t, self.y, span, &mut peaks)
+                        .map_err(|source| SimError::Integrate { t: self.t, source })?;
+                    let min_s = peaks.min_s.min(out.y[ix::S]);
+                    self.take(&out, seg_end);
+                    events.push(PlantEvent::Compression {
+                        compression: self.model.rest_length() - min_s,
+                    });
+                    match out.stop {
+                        Stop::End => {}
+                        Stop::Event(0) => self.lift_off(events),
+                        Stop::Event(_) => {
+                            let (c, _) = self.model.com(&self.y);
+                            return Err(SimError::MassOnGround { t: self.t, x: c.x });
+                        }
+                    }
+                }
+            }
+        }
     }
 }

@@ -115,6 +115,75 @@ impl Ground {
     }
 }
 
+/// The stretch of ground a flying foot is over: height `level` on
+/// `[x_lo, x_hi)` (m), with ±1e300 for an end that does not come, so that
+/// the edges can be guards of the integrator.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Stretch {
+    pub level: f64,
+    pub x_lo: f64,
+    pub x_hi: f64,
+}
+
+impl Stretch {
+    /// Checks the foot at `foot_x`, height `foot_z` (m) moving at time `t`
+    /// (s) from this stretch onto `new`: onto higher ground with the foot
+    /// below its top, the foot strikes the step's riser.
+    pub(crate) fn cross(
+        self,
+        new: Stretch,
+        foot_x: f64,
+        foot_z: f64,
+        t: f64,
+    ) -> Result<(), SimError> {
+        if new.level > self.level && foot_z < new.level {
+            let edge = if foot_x >= self.x_hi {
+                self.x_hi
+            } else {
+                self.x_lo
+            };
+            return Err(SimError::RiserStrike {
+                t,
+                x: edge,
+                depth: new.level - foot_z,
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Ground {
+    /// The stretch holding `x`, with finite sentinel edges.
+    pub(crate) fn stretch(&self, x: f64) -> Stretch {
+        /// A sentinel edge position for a segment that does not end (m).
+        const FAR: f64 = 1e300;
+        let seg = self.segment(x);
+        Stretch {
+            level: seg.level,
+            x_lo: seg.x_lo.unwrap_or(-FAR),
+            x_hi: seg.x_hi.unwrap_or(FAR),
+        }
+    }
+}
+
+/// Most plant events in one call of [`Plant::advance`] (one tick or less)
+/// before the hop counts as collapsed.
+const MAX_EVENTS_PER_ADVANCE: usize = 64;
+
+/// The checks a plant makes before each integration in
+/// [`Plant::advance`]: a phase over 10 s (MODEL.md §3, as in the map) and
+/// a hop that alternates touchdown and liftoff without moving on (more
+/// than 64 events in one tick) end the run.
+pub(crate) fn check_progress(t: f64, phase_start: f64, new_events: usize) -> Result<(), SimError> {
+    if t - phase_start > crate::map::PHASE_TIMEOUT {
+        return Err(SimError::PhaseTimeout { t });
+    }
+    if new_events > MAX_EVENTS_PER_ADVANCE {
+        return Err(SimError::Collapsed { t });
+    }
+    Ok(())
+}
+
 /// A horizontal force pulse on the mass.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Push {
@@ -651,24 +720,6 @@ pub trait Plant {
         force: [f64; 2],
         events: &mut Vec<PlantEvent>,
     ) -> Result<(), SimError>;
-}
-
-impl Plant for SlipPlant {
-    fn snapshot(&self) -> Snapshot {
-        SlipPlant::snapshot(self)
-    }
-    fn start_tick(&mut self, cmd: &Command, events: &mut Vec<PlantEvent>) -> Result<(), SimError> {
-        SlipPlant::start_tick(self, cmd, events)
-    }
-    fn advance(
-        &mut self,
-        t_end: f64,
-        cmd: &Command,
-        force: [f64; 2],
-        events: &mut Vec<PlantEvent>,
-    ) -> Result<(), SimError> {
-        SlipPlant::advance(self, t_end, cmd, force, events)
-    }
 }
 
 /// Runs `scenario` with the controller `ctl` against `plant` (which must

@@ -25,7 +25,7 @@
 //! A foot that passes over an edge below the higher level strikes the
 //! step's riser: the run ends there as a fall.
 
-use super::{Ground, PlantEvent, SimError, Snapshot};
+use super::{Ground, PlantEvent, SimError, Snapshot, Stretch};
 use crate::controller::{self, Command, Phase};
 use crate::integrate::{
     Direction, Dopri5, EventSpec, Options, Span, State, Stop, System, MAX_EVENTS,
@@ -43,25 +43,6 @@ mod ix {
     pub const V: usize = 3;
     pub const THETA: usize = 6;
     pub const IMPULSE: usize = 8;
-}
-
-/// Most time one phase may last (s), as in the map (MODEL.md §3).
-const PHASE_TIMEOUT: f64 = 10.0;
-
-/// Most plant events in one call of [`SlipPlant::advance`] (one tick or
-/// less) before the hop counts as collapsed.
-const MAX_EVENTS_PER_ADVANCE: usize = 64;
-
-/// A sentinel edge position for a ground segment that does not end (m).
-const FAR: f64 = 1e300;
-
-/// The stretch of ground under the rest-length foot in flight: height
-/// `level` on `[x_lo, x_hi)` (m).
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Stretch {
-    level: f64,
-    x_lo: f64,
-    x_hi: f64,
 }
 
 /// The flight part of the plant, with the ground under the foot (whose
@@ -300,12 +281,7 @@ impl SlipPlant {
 
     /// The stretch of ground under the rest-length foot.
     fn stretch_under_foot(&self) -> Stretch {
-        let seg = self.ground.segment(self.foot()[0]);
-        Stretch {
-            level: seg.level,
-            x_lo: seg.x_lo.unwrap_or(-FAR),
-            x_hi: seg.x_hi.unwrap_or(FAR),
-        }
+        self.ground.stretch(self.foot()[0])
     }
 
     /// The rest-length foot's height above its stretch of ground in flight
@@ -330,18 +306,7 @@ impl SlipPlant {
             return Ok(());
         }
         let foot = self.foot();
-        if new.level > old.level && foot[2] < new.level {
-            let edge = if foot[0] >= old.x_hi {
-                old.x_hi
-            } else {
-                old.x_lo
-            };
-            return Err(SimError::RiserStrike {
-                t: self.t,
-                x: edge,
-                depth: new.level - foot[2],
-            });
-        }
+        old.cross(new, foot[0], foot[2], self.t)?;
         self.mode = Mode::Flight(match flight {
             Flight::Ascent(_) => Flight::Ascent(new),
             Flight::Descent(_) => Flight::Descent(new),
@@ -390,63 +355,6 @@ impl SlipPlant {
             self.apex(events)?;
         }
         Ok(())
-    }
-
-    /// The start of a tick with command `cmd`: without a lag the leg takes
-    /// the commanded angle at once (zero-order hold), which may carry the
-    /// foot over an edge or into the ground (touchdown now).
-    pub fn start_tick(
-        &mut self,
-        cmd: &Command,
-        events: &mut Vec<PlantEvent>,
-    ) -> Result<(), SimError> {
-        if matches!(self.mode, Mode::Flight(_)) && self.lag <= 0.0 {
-            self.y[ix::THETA] = cmd.leg[0];
-            self.y[ix::THETA + 1] = cmd.leg[1];
-            self.restretch()?;
-        }
-        if let Mode::Flight(Flight::Descent(s)) = self.mode {
-            if self.clearance() <= 0.0 {
-                self.touch_down(s.level, events);
-            }
-        }
-        Ok(())
-    }
-
-    /// What the sensors would see (without noise).
-    pub fn snapshot(&self) -> Snapshot {
-        let (phase, ground_force, leg) = match self.mode {
-            Mode::Stance { foot } => {
-                let sys = self.stance_sys(0.0, [0.0; 2], foot);
-                let leg = sys.leg(&self.y);
-                let f = leg.force;
-                let angles = [(-leg.e[0]).asin(), (-leg.e[1]).asin()];
-                (
-                    Phase::Stance,
-                    [f * leg.e[0], f * leg.e[1], f * leg.e[2]],
-                    (angles, self.params.l0 - leg.length),
-                )
-            }
-            Mode::Flight(f) => (
-                match f {
-                    Flight::Ascent(_) => Phase::Ascent,
-                    Flight::Descent(_) => Phase::Descent,
-                },
-                [0.0; 3],
-                ([self.y[ix::THETA], self.y[ix::THETA + 1]], 0.0),
-            ),
-        };
-        Snapshot {
-            t: self.t,
-            position: [self.y[ix::P], self.y[ix::P + 1], self.y[ix::P + 2]],
-            velocity: [self.y[ix::V], self.y[ix::V + 1], self.y[ix::V + 2]],
-            phase,
-            leg: leg.0,
-            compression: leg.1,
-            ground_force,
-            impulse: self.y[ix::IMPULSE],
-            ground: self.ground.level(self.y[ix::P]),
-        }
     }
 
     fn flight_sys(&self, cmd: &Command, force: [f64; 2], flight: Flight) -> FlightSys {
@@ -526,11 +434,77 @@ impl SlipPlant {
         });
     }
 
+    /// Takes the state an integration reached. Reaching `t_end` within the
+    /// integrator's smallest step counts as reaching it (a push edge a
+    /// rounding error before a tick leaves such a sliver).
+    fn take(&mut self, out: &crate::integrate::Outcome<N>, t_end: f64) {
+        self.y = out.y;
+        self.t = match out.stop {
+            Stop::End => t_end,
+            Stop::Event(_) => out.t,
+        };
+    }
+}
+
+impl super::Plant for SlipPlant {
+    /// What the sensors would see (without noise).
+    fn snapshot(&self) -> Snapshot {
+        let (phase, ground_force, leg) = match self.mode {
+            Mode::Stance { foot } => {
+                let sys = self.stance_sys(0.0, [0.0; 2], foot);
+                let leg = sys.leg(&self.y);
+                let f = leg.force;
+                let angles = [(-leg.e[0]).asin(), (-leg.e[1]).asin()];
+                (
+                    Phase::Stance,
+                    [f * leg.e[0], f * leg.e[1], f * leg.e[2]],
+                    (angles, self.params.l0 - leg.length),
+                )
+            }
+            Mode::Flight(f) => (
+                match f {
+                    Flight::Ascent(_) => Phase::Ascent,
+                    Flight::Descent(_) => Phase::Descent,
+                },
+                [0.0; 3],
+                ([self.y[ix::THETA], self.y[ix::THETA + 1]], 0.0),
+            ),
+        };
+        Snapshot {
+            t: self.t,
+            position: [self.y[ix::P], self.y[ix::P + 1], self.y[ix::P + 2]],
+            velocity: [self.y[ix::V], self.y[ix::V + 1], self.y[ix::V + 2]],
+            phase,
+            leg: leg.0,
+            compression: leg.1,
+            ground_force,
+            impulse: self.y[ix::IMPULSE],
+            ground: self.ground.level(self.y[ix::P]),
+        }
+    }
+
+    /// The start of a tick with command `cmd`: without a lag the leg takes
+    /// the commanded angle at once (zero-order hold), which may carry the
+    /// foot over an edge or into the ground (touchdown now).
+    fn start_tick(&mut self, cmd: &Command, events: &mut Vec<PlantEvent>) -> Result<(), SimError> {
+        if matches!(self.mode, Mode::Flight(_)) && self.lag <= 0.0 {
+            self.y[ix::THETA] = cmd.leg[0];
+            self.y[ix::THETA + 1] = cmd.leg[1];
+            self.restretch()?;
+        }
+        if let Mode::Flight(Flight::Descent(s)) = self.mode {
+            if self.clearance() <= 0.0 {
+                self.touch_down(s.level, events);
+            }
+        }
+        Ok(())
+    }
+
     /// Advances the plant from its time to `t_end` (s) with the command and
     /// the horizontal external force `force` (N) held, appending what
-    /// happened to `events`. Call [`SlipPlant::start_tick`] first at each
+    /// happened to `events`. Call [`Plant::start_tick`](super::Plant::start_tick) first at each
     /// tick.
-    pub fn advance(
+    fn advance(
         &mut self,
         t_end: f64,
         cmd: &Command,
@@ -540,14 +514,7 @@ impl SlipPlant {
         let p = self.params;
         let start_events = events.len();
         loop {
-            if self.t - self.phase_start > PHASE_TIMEOUT {
-                return Err(SimError::PhaseTimeout { t: self.t });
-            }
-            // A collapsed hop alternates touchdown and liftoff without
-            // moving on; no real hop has this many events in one tick.
-            if events.len() - start_events > MAX_EVENTS_PER_ADVANCE {
-                return Err(SimError::Collapsed { t: self.t });
-            }
+            crate::sim::check_progress(self.t, self.phase_start, events.len() - start_events)?;
             if self.t >= t_end {
                 return Ok(());
             }
@@ -606,16 +573,5 @@ impl SlipPlant {
                 }
             }
         }
-    }
-
-    /// Takes the state an integration reached. Reaching `t_end` within the
-    /// integrator's smallest step counts as reaching it (a push edge a
-    /// rounding error before a tick leaves such a sliver).
-    fn take(&mut self, out: &crate::integrate::Outcome<N>, t_end: f64) {
-        self.y = out.y;
-        self.t = match out.stop {
-            Stop::End => t_end,
-            Stop::Event(_) => out.t,
-        };
     }
 }
