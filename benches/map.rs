@@ -6,14 +6,14 @@
 //! 10th and 90th percentiles) of repeated timed batches after a warm-up.
 
 use slipsearch::controller::{Controller, Measurement, Phase, Target};
-use slipsearch::gaintable::GainTable;
-use slipsearch::grid::{Axis, Grid};
-use slipsearch::map::{Apex, PoincareMap};
-use slipsearch::orbit::{self, Guess, OrbitRequest, SolverSettings};
+use slipsearch::model::map::{Apex, PoincareMap};
 use slipsearch::params::Params;
-use slipsearch::s2s;
 use slipsearch::sim::{self, Scenario};
-use slipsearch::table::{self, Job, Progress, Shard};
+use slipsearch::solve::orbit::{self, Guess, OrbitRequest, SolverSettings};
+use slipsearch::solve::s2s;
+use slipsearch::table::batch::{self, Job, Progress, Shard};
+use slipsearch::table::grid::{Axis, Grid};
+use slipsearch::table::load::GainTable;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -135,11 +135,11 @@ fn main() {
                     threads,
                 };
                 let mut progress = Progress::start(&job, &out).unwrap();
-                assert!(table::run(&job, &mut progress, None, |_| {}).unwrap());
+                assert!(batch::run(&job, &mut progress, None, |_| {}).unwrap());
                 black_box(progress.finish(&job, &out).unwrap());
             });
         }
         let _ = std::fs::remove_file(&out);
-        let _ = std::fs::remove_file(table::sidecar_path(&out));
+        let _ = std::fs::remove_file(batch::sidecar_path(&out));
     }
 }

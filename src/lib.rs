@@ -2,44 +2,43 @@
 //! energy-controlled damped SLIP of PogoX (Wang, Kang, Chen & Xiong,
 //! *Terrestrial Locomotion of PogoX*), as specified in `MODEL.md`.
 //!
-//! The modules follow the data through the pipeline:
+//! The modules are the stages the data flows through:
 //!
 //! ```text
-//! params ──▶ model (swing, thrust) ──▶ integrate ──▶ map ──▶ orbit ──▶ s2s ──▶ report
-//! Params     Flight / Stance           Dopri5        P(z,xd,u)  (z*, u*)  A, B, K, J
+//! params ──▶ model ──────────────▶ solve ──────────▶ table ─────────▶ controller ──▶ sim / rigid
+//! Params     phases, map           orbit, s2s        grid, batch,       tick at 200 Hz  closed loop
+//!            (integrate: Dopri5)   (z*, u*), A B K   load, export
 //! ```
 //!
 //! * [`params`]: one validated [`Params`](params::Params) struct, the `pogox`
 //!   preset, TOML files and `key=value` overrides.
-//! * [`swing`], [`thrust`]: the swing-leg trajectory and the CLF-QP energy
-//!   controller in closed form.
-//! * [`model`]: the phases (descent, stance, ascent) as systems with their
-//!   right-hand sides and guards.
 //! * [`integrate`]: the Dormand–Prince 5(4) integrator with PI step control,
 //!   dense output and directional events, fixed-size and allocation-free.
-//! * [`map`]: the apex-to-apex Poincaré map and its per-step report.
-//! * [`orbit`]: periodic orbits by Newton's method with a line search.
-//! * [`s2s`]: the step-to-step linearisation and the deadbeat gain.
-//! * [`canonical`]: the conservative SLIP's apex-height return map, for the
-//!   validation against Seyfarth et al. (2003).
-//! * [`identify`]: the S2S dynamics `A`, `B` fitted to logged steps by
-//!   least squares (faer), with standard errors, the residual bound
-//!   `δ_max` and the deadbeat controller's error invariant set.
-//! * [`report`]: what the command line prints.
-//! * [`trajectory`]: one hop sampled on a time grid, for plots.
-//! * [`gaintable`]: the gain-table CSV, validated, and the allocation-free
-//!   bilinear look-up of `(u*, K, A, B)` the controller makes at each apex.
-//! * [`export`]: a loaded gain table as Rust, C or JSON source for the
-//!   embedded controller.
+//! * [`model`]: the phases (descent, stance, ascent) as systems with their
+//!   right-hand sides and guards, the apex-to-apex Poincaré map and its
+//!   per-step report, one hop sampled for plots, and the conservative SLIP's
+//!   apex-height return map for the validation against Seyfarth et al.
+//!   (2003).
+//! * [`solve`]: periodic orbits by Newton's method with a line search, the
+//!   step-to-step linearisation and the deadbeat gain, and Brent's bracketed
+//!   root finder.
+//! * [`table`]: the request grid, the gain table solved in parallel with
+//!   resume, sidecar and merge, the validated CSV with the allocation-free
+//!   bilinear look-up of `(u*, K, A, B)`, tables solved on the spot for a
+//!   simulation, and the Rust, C and JSON exports for the embedded
+//!   controller.
+//! * [`report`]: the text and JSON the commands print.
 //! * [`plot`]: the gain table as heatmaps, one hop in the style of the
-//!   paper's Fig. 4 and the design sweep of its Fig. 5 (a, b), as SVG or
-//!   PNG with an embedded font.
+//!   paper's Fig. 4, a closed-loop run, the design sweep of Fig. 5 (a, b)
+//!   and the cost of transport of Fig. 5 (c), as SVG or PNG with an embedded
+//!   font.
+//! * [`io`]: the atomic writer every output file goes through.
 //!
 //! ```
-//! use slipsearch::map::PoincareMap;
-//! use slipsearch::orbit::{self, Guess, OrbitRequest, SolverSettings};
+//! use slipsearch::model::map::PoincareMap;
+//! use slipsearch::solve::orbit::{self, Guess, OrbitRequest, SolverSettings};
 //! use slipsearch::params::Params;
-//! use slipsearch::s2s;
+//! use slipsearch::solve::s2s;
 //!
 //! let mut map = PoincareMap::new(Params::pogox());
 //! let request = OrbitRequest { h_d: 1.1, v_d: 0.5 };
@@ -56,9 +55,10 @@
 //! After the pipeline, the robot's side:
 //!
 //! * [`controller`]: the embedded controller the robot runs at 200 Hz
-//!   (MODEL.md §8–9) — `core` and `libm` only, no heap, no panics — reading
-//!   a borrowed gain table ([`controller::Gains`]), from a loaded
-//!   [`GainTable`](gaintable::GainTable) or compiled-in constants.
+//!   (MODEL.md §8–9) — `core` and `libm` only, no heap, no panics — with the
+//!   swing and the CLF-QP energy shaping it shares with the model, reading a
+//!   borrowed gain table ([`controller::Gains`]), from a loaded
+//!   [`GainTable`](table::load::GainTable) or compiled-in constants.
 //! * [`sim`]: the controller in closed loop against the planar or 3-D SLIP
 //!   with the command held between ticks: pushes, stepped ground, attitude
 //!   lag, sensor noise, target changes.
@@ -69,7 +69,8 @@
 //! ```
 //! use slipsearch::controller::Target;
 //! use slipsearch::params::Params;
-//! use slipsearch::sim::{self, spot::SpotTable, Push, Scenario};
+//! use slipsearch::sim::{self, Push, Scenario};
+//! use slipsearch::table::spot::SpotTable;
 //!
 //! let p = Params::pogox();
 //! let target = Target { h_d: 1.1, v_x: 0.5, v_y: 0.0 };
@@ -86,19 +87,16 @@
 //!
 //! Beside the pipeline, the design tools of the paper:
 //!
-//! * [`design`]: vertical hopping with bang-bang thrust in closed form
-//!   (MODEL.md §10, Fig. 5 a, b): the ascending thrust a periodic apex
-//!   needs, over stiffness, mass and apex height; events and the periodic
-//!   thrust by [`roots`], Brent's bracketed root finder.
-//! * [`cot`]: the cost of transport of hopping (the closed loop of
+//! * [`analysis`]: vertical hopping with bang-bang thrust in closed form
+//!   and the design sweep over stiffness, mass and apex height (MODEL.md
+//!   §10, Fig. 5 a, b); the cost of transport of hopping (the closed loop of
 //!   [`sim`] with `F_min = 0`) against level flight of a thrust-bounded
-//!   point mass, over the thrust-to-weight ratio (MODEL.md §11, Fig. 5 c).
-//! * [`thrust_bounds`]: the least and greatest total thrust of the X
-//!   quadrotor that still realise a body moment (paper §II-D), the linear
-//!   program solved exactly through the structure of the allocation matrix.
+//!   point mass (MODEL.md §11, Fig. 5 c); and the S2S dynamics `A`, `B`
+//!   fitted to logged steps by least squares, with standard errors, the
+//!   residual bound `δ_max` and the deadbeat error invariant set.
 //!
 //! ```
-//! use slipsearch::design::VerticalHop;
+//! use slipsearch::analysis::design::VerticalHop;
 //! use slipsearch::params::Params;
 //!
 //! // The pogox hopper (d = 15 N·s/m, F_lo = 0): thrust for a 1.3 m apex.
@@ -109,27 +107,15 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-pub mod canonical;
+pub mod analysis;
 pub mod controller;
-pub mod cot;
-pub mod design;
-pub mod export;
-pub mod gaintable;
-pub mod grid;
-pub mod identify;
 pub mod integrate;
-pub mod map;
+pub mod io;
 pub mod model;
-pub mod orbit;
 pub mod params;
 pub mod plot;
 pub mod report;
 pub mod rigid;
-pub mod roots;
-pub mod s2s;
 pub mod sim;
-pub mod swing;
+pub mod solve;
 pub mod table;
-pub mod thrust;
-pub mod thrust_bounds;
-pub mod trajectory;

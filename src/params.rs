@@ -14,7 +14,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::swing::{Bezier, Swing};
+use crate::controller::swing::{Bezier, Swing};
 
 /// Every parameter of the energy-controlled damped SLIP, in SI units.
 ///

@@ -2,7 +2,7 @@
 //! allocator watches map evaluations after a warm-up. It counts per thread,
 //! so the test harness's own threads do not interfere.
 
-use slipsearch::map::{Apex, PoincareMap};
+use slipsearch::model::map::{Apex, PoincareMap};
 use slipsearch::params::Params;
 mod common;
 

@@ -837,7 +837,7 @@ fn sim_json_matches_the_library_run() {
         start: 3.0,
         duration: 0.1,
     });
-    let t = slipsearch::gaintable::GainTable::from_csv_path(Path::new(&table)).unwrap();
+    let t = slipsearch::table::load::GainTable::from_csv_path(Path::new(&table)).unwrap();
     let lib = sim::run(&p, p.controller(), t.gains(), &sc).unwrap();
     let apexes = json["apexes"].as_array().unwrap();
     assert_eq!(apexes.len(), lib.apexes.len());
@@ -921,7 +921,7 @@ fn sim_writes_the_trajectory_and_the_plot() {
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     let header = lines.next().unwrap();
-    assert_eq!(header, slipsearch::sim::output::COLUMNS.join(","));
+    assert_eq!(header, slipsearch::report::sim::COLUMNS.join(","));
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     // One row per 5 ms tick from 0 to 2 s, and the final state.
     assert_eq!(rows.len(), 401);

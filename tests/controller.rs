@@ -10,11 +10,11 @@ mod common;
 mod compiled;
 
 use common::allocations;
+use slipsearch::controller::energy::EnergyShaping;
 use slipsearch::controller::{attitude, Config, Controller, Gains, Measurement, Phase, Target};
-use slipsearch::gaintable::GainTable;
 use slipsearch::params::Params;
 use slipsearch::sim::{self, Scenario};
-use slipsearch::thrust::EnergyShaping;
+use slipsearch::table::load::GainTable;
 use std::path::Path;
 
 #[global_allocator]
@@ -490,11 +490,11 @@ fn bad_tables_and_constants_are_refused() {
 fn compiled_table_is_the_shipped_one_and_acts_alike() {
     let table = shipped();
     let p = Params::pogox();
-    let fresh = slipsearch::table::solve_in_memory(
+    let fresh = slipsearch::table::batch::solve_in_memory(
         &p,
         table.heights(),
         table.vels(),
-        &slipsearch::orbit::SolverSettings::default(),
+        &slipsearch::solve::orbit::SolverSettings::default(),
     )
     .unwrap();
     assert_eq!(
@@ -506,7 +506,7 @@ fn compiled_table_is_the_shipped_one_and_acts_alike() {
             .unwrap();
     assert_eq!(
         rs.trim_end(),
-        slipsearch::export::to_rust(&table).trim_end(),
+        slipsearch::table::export::to_rust(&table).trim_end(),
         "data/gains_pogox.rs is stale"
     );
     let compiled = compiled_gains();

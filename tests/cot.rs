@@ -4,9 +4,10 @@
 //! steady and start-up flight, the hopping COT recomputed from the
 //! trajectory, and the command line.
 
-use slipsearch::cot::{self, CotRequest, FlightController, Infeasible, Start};
+use slipsearch::analysis::cot::{self, CotRequest, FlightController, Infeasible, Start};
 use slipsearch::params::Params;
-use slipsearch::sim::{self, spot::SpotTable};
+use slipsearch::sim;
+use slipsearch::table::spot::SpotTable;
 use std::process::Command;
 
 const PAPER: CotRequest = CotRequest::PAPER;

@@ -5,7 +5,7 @@
 //! energy alone, and the energy balance of a periodic hop with the damper's
 //! dissipation integrated as a quadrature.
 
-use slipsearch::design::{DesignError, Oscillator, SweepSpec, VerticalHop};
+use slipsearch::analysis::design::{DesignError, Oscillator, SweepSpec, VerticalHop};
 use slipsearch::integrate::{
     Direction, Dopri5, EventSpec, Options, Span, State, Stop, System, MAX_EVENTS,
 };
@@ -511,7 +511,7 @@ fn heavier_robots_need_more_thrust_but_a_smaller_ratio_is_not_implied() {
 #[test]
 fn sweep_covers_the_figure() {
     let spec = SweepSpec::paper();
-    let points = slipsearch::design::sweep(&pogox(), &spec).unwrap();
+    let points = slipsearch::analysis::design::sweep(&pogox(), &spec).unwrap();
     assert_eq!(points.len(), 5 * 5 + 5 * 16);
     for p in &points {
         let (need, hop) = p.outcome.as_ref().unwrap();
@@ -672,7 +672,7 @@ fn cli_sweep_writes_the_csv_and_the_plot() {
     assert!(stdout.contains("(a) smallest F_hi"), "{stdout}");
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some(slipsearch::design::CSV_HEADER));
+    assert_eq!(lines.next(), Some(slipsearch::analysis::design::CSV_HEADER));
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 5 * 5 + 5 * 4);
     // Each row's thrust is periodic for its own (k, m, h).

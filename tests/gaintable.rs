@@ -3,8 +3,8 @@
 //! look-up, and the Rust, C and JSON exports compiled or parsed back and
 //! compared bit for bit.
 
-use slipsearch::export;
-use slipsearch::gaintable::{GainTable, LookupError, TableError};
+use slipsearch::table::export;
+use slipsearch::table::load::{GainTable, LookupError, TableError};
 use std::path::PathBuf;
 use std::process::Command;
 

@@ -5,12 +5,12 @@
 //! degenerate logs are refused, on the command line with exit code 2.
 
 use nalgebra::{Matrix3, Vector3};
-use slipsearch::identify::{self, IdentifyError, Step};
-use slipsearch::map::{Apex, PoincareMap};
-use slipsearch::orbit::{self, Guess, OrbitRequest, SolverSettings};
+use slipsearch::analysis::identify::{self, IdentifyError, Step};
+use slipsearch::model::map::{Apex, PoincareMap};
 use slipsearch::params::Params;
-use slipsearch::s2s;
 use slipsearch::sim::noise::Gaussian;
+use slipsearch::solve::orbit::{self, Guess, OrbitRequest, SolverSettings};
+use slipsearch::solve::s2s;
 use std::path::PathBuf;
 use std::process::Command;
 

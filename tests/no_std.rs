@@ -1,5 +1,5 @@
 //! The embedded controller uses `core` and `libm` only: this test compiles
-//! `src/controller/` with the modules it shares (`swing`, `thrust`) as a
+//! `src/controller/` as a whole (its swing and energy shaping included) as a
 //! `#![no_std]` crate, with every warning an error, so any use of `std`
 //! (a `Vec`, a `println!`, `f64::sin`, …) fails to build.
 
@@ -30,11 +30,7 @@ fn controller_builds_without_std() {
     let lib = format!(
         "#![no_std]\n\
          #![allow(dead_code)]\n\
-         #[path = {swing:?}] pub mod swing;\n\
-         #[path = {thrust:?}] pub mod thrust;\n\
          #[path = {controller:?}] pub mod controller;\n",
-        swing = src.join("swing.rs"),
-        thrust = src.join("thrust.rs"),
         controller = src.join("controller").join("mod.rs"),
     );
     std::fs::write(dir.join("lib.rs"), lib).unwrap();

@@ -1,11 +1,13 @@
 //! Periodic orbits and their S2S linearisation against physical invariants
 //! and independent computations.
 
-use slipsearch::map::{Apex, MapError, PoincareMap};
-use slipsearch::model::Phase;
-use slipsearch::orbit::{self, FdSteps, Guess, Orbit, OrbitError, OrbitRequest, SolverSettings};
+use slipsearch::model::map::{Apex, MapError, PoincareMap};
+use slipsearch::model::phases::Phase;
 use slipsearch::params::Params;
-use slipsearch::s2s::{self, S2s};
+use slipsearch::solve::orbit::{
+    self, FdSteps, Guess, Orbit, OrbitError, OrbitRequest, SolverSettings,
+};
+use slipsearch::solve::s2s::{self, S2s};
 
 fn solve_with(params: Params, h_d: f64, v_d: f64) -> (Orbit, S2s) {
     let mut map = PoincareMap::new(params);
@@ -286,8 +288,8 @@ const PINNED_MAP_EVALS: usize = 1820;
 #[test]
 fn touchdown_on_a_swing_dip_is_found() {
     use slipsearch::integrate::{Dopri5, Options, Span, State, Stop, System};
-    use slipsearch::map::FLIGHT_H_MAX;
-    use slipsearch::model::{Flight, LegSwing, N};
+    use slipsearch::model::map::FLIGHT_H_MAX;
+    use slipsearch::model::phases::{Flight, LegSwing, N};
     // Without thrust the flight is a polynomial and the step control takes
     // steps as long as the 20 ms bound, longer than the dip.
     let p = swing_through_vertical();
@@ -376,7 +378,7 @@ fn spurious_orbit_is_flagged() {
 /// form, refined by bisection).
 #[test]
 fn glancing_touchdown_matches_closed_form() {
-    use slipsearch::model::LegSwing;
+    use slipsearch::model::phases::LegSwing;
     let p = swing_through_vertical();
     let (z0, u) = (0.35326, -0.3);
     let leg = LegSwing::descent(&p, z0, 0.0, u, 0.0);
@@ -439,7 +441,7 @@ fn tiny_swing_fractions() {
 #[test]
 fn conservative_with_constant_thrust_is_detected() {
     let mut p = Params::pogox();
-    p.swing = slipsearch::swing::Swing::Hold;
+    p.swing = slipsearch::controller::swing::Swing::Hold;
     p.d = 0.0;
     p.f_min = 5.0;
     p.f_max = 5.0;

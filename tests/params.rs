@@ -2,8 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
+use slipsearch::controller::swing::{Bezier, Swing};
 use slipsearch::params::{parse_angle, ParamError, Params, KEYS};
-use slipsearch::swing::{Bezier, Swing};
 
 /// The keys of MODEL.md §2, in the order of its table.
 const MODEL_KEYS: [&str; 17] = [

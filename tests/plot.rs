@@ -4,13 +4,13 @@
 //! size, and the refusals (unknown format, unwritable path, nothing left
 //! behind).
 
-use slipsearch::gaintable::GainTable;
-use slipsearch::map::PoincareMap;
-use slipsearch::model::Phase;
-use slipsearch::orbit::{self, Guess, OrbitRequest, SolverSettings};
+use slipsearch::model::map::PoincareMap;
+use slipsearch::model::phases::Phase;
+use slipsearch::model::trajectory::{self, Sample};
 use slipsearch::params::Params;
 use slipsearch::plot::{self, PlotError, ORBIT_SIZE, TABLE_SIZE};
-use slipsearch::trajectory::{self, Sample};
+use slipsearch::solve::orbit::{self, Guess, OrbitRequest, SolverSettings};
+use slipsearch::table::load::GainTable;
 use std::path::{Path, PathBuf};
 
 const HEADER: &str = "h_d,v_d,converged,z_star,u_star,A,B,K,Bz,height_error,residual,\
@@ -233,7 +233,7 @@ fn table_png_has_signature_size_and_grey_pixels_only_when_failed() {
 // ---------------------------------------------------------------------------
 // Orbit
 
-fn orbit_samples() -> (slipsearch::map::StepReport, Vec<Sample>) {
+fn orbit_samples() -> (slipsearch::model::map::StepReport, Vec<Sample>) {
     let mut map = PoincareMap::new(Params::pogox());
     let o = orbit::solve(
         &mut map,

@@ -2,13 +2,13 @@
 //! (energy, momentum, impacts, the stance constraint, planarity), its limit
 //! the SLIP's map, and the closed loop on it.
 
+use slipsearch::controller::swing::Swing;
 use slipsearch::controller::{Command, Flags, Phase};
-use slipsearch::map::{Apex, PoincareMap};
+use slipsearch::model::map::{Apex, PoincareMap};
 use slipsearch::params::Params;
 use slipsearch::rigid::model::ix;
 use slipsearch::rigid::{Drive, RigidParams, RigidPlant, RigidStart};
 use slipsearch::sim::{Ground, Plant, PlantEvent};
-use slipsearch::swing::Swing;
 
 /// Relative energy and momentum error allowed (issue #6).
 const CONSERVATION: f64 = 1e-9;
@@ -221,10 +221,10 @@ fn the_rigid_hop_approaches_the_slip_map_as_the_foot_mass_vanishes() {
 
 mod closed_loop {
     use slipsearch::controller::Target;
-    use slipsearch::gaintable::GainTable;
     use slipsearch::params::Params;
     use slipsearch::rigid::RigidParams;
     use slipsearch::sim::{self, Ground, GroundStep, Push, Scenario, SimResult};
+    use slipsearch::table::load::GainTable;
     use std::path::Path;
 
     const TARGET: Target = Target {
@@ -363,8 +363,8 @@ mod closed_loop {
 #[test]
 fn a_leg_that_folds_is_a_fall() {
     use slipsearch::controller::Target;
-    use slipsearch::gaintable::GainTable;
     use slipsearch::sim::{self, Scenario};
+    use slipsearch::table::load::GainTable;
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/gains_pogox.csv");
     let table = GainTable::from_csv_path(&path).unwrap();
     let mut p = slipsearch::params::Params::pogox();

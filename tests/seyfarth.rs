@@ -4,10 +4,10 @@
 //! ground) has a stable fixed point; Seyfarth et al. (J Biomech 35:649,
 //! 2002) find self-stable running in a narrow band of angles around it.
 
-use slipsearch::canonical::{
+use slipsearch::model::canonical::{
     BandOptions, CanonicalSlip, EdgeKind, FixedPoint, ScanOptions, SlipConstants,
 };
-use slipsearch::map::{Apex, PoincareMap};
+use slipsearch::model::map::{Apex, PoincareMap};
 
 /// The angle of attack of the paper's Fig. 6 [deg from the ground].
 const ALPHA_DEG: f64 = 68.0;

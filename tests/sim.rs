@@ -4,13 +4,13 @@
 //! convergence to the Poincaré map as the tick rate grows, symmetry.
 
 use slipsearch::controller::{Command, Flags, Phase, Target};
-use slipsearch::gaintable::GainTable;
-use slipsearch::map::{Apex, PoincareMap};
+use slipsearch::model::map::{Apex, PoincareMap};
 use slipsearch::params::Params;
 use slipsearch::sim::{
     self, ApexRecord, Ground, GroundStep, Noise, Plant, PlantEvent, Push, Retarget, Scenario,
     SimResult, SlipPlant,
 };
+use slipsearch::table::load::GainTable;
 use std::path::Path;
 
 fn table() -> GainTable {

@@ -234,7 +234,7 @@ fn bad_grids_and_paths_write_nothing() {
 /// exactly, and `export` turns it into firmware sources.
 #[test]
 fn tables_load_and_export() {
-    use slipsearch::gaintable::GainTable;
+    use slipsearch::table::load::GainTable;
     let dir = scratch("load");
     let out = table(
         &dir,

@@ -3,7 +3,7 @@
 //! against cases worked by hand; then the command line.
 
 use microlp::{ComparisonOp, OptimizationDirection, Problem};
-use slipsearch::thrust_bounds::{thrust_bounds, Airframe, BoundsError, Moment, ThrustBounds};
+use slipsearch::rigid::airframe::{thrust_bounds, Airframe, BoundsError, Moment, ThrustBounds};
 use std::process::Command;
 
 /// Agreement with the simplex solver (N): its own tolerance is about 1e-9

@@ -2,11 +2,11 @@
 //! ground force and the thrust together carry the weight and leave the
 //! horizontal momentum unchanged.
 
-use slipsearch::map::PoincareMap;
-use slipsearch::model::Phase;
-use slipsearch::orbit::{self, Guess, OrbitRequest, SolverSettings};
+use slipsearch::model::map::PoincareMap;
+use slipsearch::model::phases::Phase;
+use slipsearch::model::trajectory::sample_step;
 use slipsearch::params::Params;
-use slipsearch::trajectory::sample_step;
+use slipsearch::solve::orbit::{self, Guess, OrbitRequest, SolverSettings};
 
 #[test]
 fn impulses_balance_over_a_periodic_hop() {

@@ -1,8 +1,8 @@
 //! The gain table as the controller reads it: borrowed node and cell arrays
 //! and the bilinear look-up of `(u*, K, A, B)` (MODEL.md §8).
 //!
-//! The arrays can come from a [`GainTable`](crate::gaintable::GainTable)
-//! loaded at start-up ([`GainTable::gains`](crate::gaintable::GainTable::gains))
+//! The arrays can come from a [`GainTable`](crate::table::load::GainTable)
+//! loaded at start-up ([`GainTable::gains`](crate::table::load::GainTable::gains))
 //! or from the constants `slipsearch export --rust` writes
 //! (`Gains::new(&HEIGHTS, &VELS, CONVERGED.as_flattened(), U_STAR.as_flattened(), …)`).
 //! Cells are height-major: cell `(i, j)` (height `i`, velocity `j`) is at

@@ -75,16 +75,17 @@
 //! with the foot mass until the damper settles it (`s_max` is reported,
 //! not enforced, as in the SLIP plant).
 
-mod flight;
+pub mod airframe;
+mod attitude;
 pub mod model;
 mod plant;
 
-pub use flight::{AttitudeGains, AttitudeLoop, RotorCommand};
+pub use attitude::{AttitudeGains, AttitudeLoop, RotorCommand};
 pub use model::{Inputs, Kinematics, RigidModel};
 pub use plant::{Drive, Impact, RigidPlant, RigidStart};
 
 use crate::params::Params;
-use crate::thrust_bounds::Airframe;
+use crate::rigid::airframe::Airframe;
 
 /// The rigid-body model's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]

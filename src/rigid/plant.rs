@@ -14,7 +14,7 @@
 //! A foot that passes over an edge below the higher level
 //! strikes the step's riser: the run ends there as a fall.
 
-use super::flight::{AttitudeLoop, RotorCommand};
+use super::attitude::{AttitudeLoop, RotorCommand};
 use super::model::{self, ix, Inputs, Kinematics, RigidModel, RigidState, N, N_ERROR};
 use super::RigidParams;
 use crate::controller::{Command, Phase};

@@ -20,10 +20,8 @@
 //! over 10 s) ends there and is reported as a fall, with the reason.
 
 pub mod noise;
-pub mod output;
 pub mod slip;
 pub mod spec;
-pub mod spot;
 
 pub use slip::SlipPlant;
 
@@ -175,7 +173,7 @@ const MAX_EVENTS_PER_ADVANCE: usize = 64;
 /// a hop that alternates touchdown and liftoff without moving on (more
 /// than 64 events in one tick) end the run.
 pub(crate) fn check_progress(t: f64, phase_start: f64, new_events: usize) -> Result<(), SimError> {
-    if t - phase_start > crate::map::PHASE_TIMEOUT {
+    if t - phase_start > crate::model::map::PHASE_TIMEOUT {
         return Err(SimError::PhaseTimeout { t });
     }
     if new_events > MAX_EVENTS_PER_ADVANCE {

@@ -25,7 +25,7 @@
 //! or collapses onto the touchdown height from the default guess and
 //! continuation alike.
 
-use crate::map::{Apex, MapError, PoincareMap, StepReport};
+use crate::model::map::{Apex, MapError, PoincareMap, StepReport};
 use serde::Serialize;
 
 /// Residual max-norm at which Newton stops (MODEL.md §6).
@@ -127,7 +127,7 @@ pub enum Guess {
 
 /// The residual Jacobian `∂r/∂(z, u) = [[∂z'/∂z − 1, Bz], [∂xd'/∂z, B]]`
 /// from an orbit's S2S linearisation.
-pub fn residual_jacobian(s2s: &crate::s2s::S2s) -> [[f64; 2]; 2] {
+pub fn residual_jacobian(s2s: &crate::solve::s2s::S2s) -> [[f64; 2]; 2] {
     [[s2s.j[0][0] - 1.0, s2s.bz], [s2s.j[1][0], s2s.b]]
 }
 

@@ -28,10 +28,10 @@
 //! samples, so in an SVG each becomes one `polyline` with exactly
 //! `samples.len()` points (the tests check this).
 
-use crate::gaintable::GainTable;
-use crate::map::StepReport;
+use crate::model::map::StepReport;
+use crate::model::trajectory::Sample;
 use crate::params::Params;
-use crate::trajectory::Sample;
+use crate::table::load::GainTable;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -61,7 +61,7 @@ const FX_COLOR: RGBColor = RGBColor(0x8C, 0x56, 0x4B);
 const PHASE_COLOR: RGBColor = RGBColor(0xBE, 0xBE, 0xBE);
 
 /// The embedded font (DejaVu Sans 2.37, Debian `fonts-dejavu-core`).
-static FONT: &[u8] = include_bytes!("../data/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../data/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
 const TITLE_PX: u32 = 22;
 const CAPTION_PX: u32 = 18;
@@ -157,7 +157,7 @@ pub fn plot_table(table: &GainTable, path: &Path) -> Result<(), PlotError> {
 /// stance sample) and liftoff (last stance sample) to the foot at
 /// `(report.foot_x, 0)`, the leg angle, the thrust against `params.f_min`
 /// and `params.f_max`, and the ground force. `samples` are those of
-/// [`sample_step`](crate::trajectory::sample_step) for `report`; all their
+/// [`sample_step`](crate::model::trajectory::sample_step) for `report`; all their
 /// values must be finite.
 pub fn plot_orbit(
     report: &StepReport,
@@ -728,7 +728,7 @@ impl OrbitFigure<'_> {
     /// the leg geometry of the report (`l0` at touchdown, `l0 − s_lo` at
     /// liftoff) hung from the foot.
     fn leg_ends(&self) -> [(f64, f64); 2] {
-        use crate::model::Phase;
+        use crate::model::phases::Phase;
         let r = self.report;
         let mut stance = self.samples.iter().filter(|s| s.phase == Phase::Stance);
         let first = stance.next();
@@ -1108,9 +1108,9 @@ const CURVE_COLORS: [RGBColor; 10] = [
 /// stiffness. Each curve is one polyline with a dot per feasible point;
 /// an infeasible point breaks its curve.
 pub fn plot_design(
-    points: &[crate::design::SweepPoint],
-    spec: &crate::design::SweepSpec,
-    hopper: &crate::design::VerticalHop,
+    points: &[crate::analysis::design::SweepPoint],
+    spec: &crate::analysis::design::SweepSpec,
+    hopper: &crate::analysis::design::VerticalHop,
     path: &Path,
 ) -> Result<(), PlotError> {
     for p in points {
@@ -1139,9 +1139,9 @@ pub fn plot_design(
 }
 
 struct DesignFigure<'a> {
-    points: &'a [crate::design::SweepPoint],
-    spec: &'a crate::design::SweepSpec,
-    hopper: &'a crate::design::VerticalHop,
+    points: &'a [crate::analysis::design::SweepPoint],
+    spec: &'a crate::analysis::design::SweepSpec,
+    hopper: &'a crate::analysis::design::VerticalHop,
 }
 
 /// One curve: its label and its points, split where a point is missing.
@@ -1166,7 +1166,7 @@ impl Curve {
 
 impl DesignFigure<'_> {
     fn curves(&self) -> (Vec<Curve>, Vec<Curve>) {
-        use crate::design::Panel;
+        use crate::analysis::design::Panel;
         let value = |panel: Panel, k: f64, m: f64, h: f64, twr: bool| {
             self.points
                 .iter()
@@ -1300,8 +1300,8 @@ const NO_FLIGHT_COLOR: RGBColor = RGBColor(0xC6, 0xDB, 0xEF);
 /// per run of feasible points with a dot per point, on a logarithmic COT
 /// axis; the TWR values where flying is infeasible are shaded.
 pub fn plot_cot(
-    points: &[crate::cot::CotPoint],
-    request: &crate::cot::CotRequest,
+    points: &[crate::analysis::cot::CotPoint],
+    request: &crate::analysis::cot::CotRequest,
     path: &Path,
 ) -> Result<(), PlotError> {
     for p in points {
@@ -1333,8 +1333,8 @@ pub fn plot_cot(
 }
 
 struct CotFigure<'a> {
-    points: &'a [crate::cot::CotPoint],
-    request: &'a crate::cot::CotRequest,
+    points: &'a [crate::analysis::cot::CotPoint],
+    request: &'a crate::analysis::cot::CotRequest,
 }
 
 impl Figure for CotFigure<'_> {

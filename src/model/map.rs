@@ -11,7 +11,9 @@
 use crate::integrate::{
     Dopri5, IntegrateError, Observer, Options, Span, State, Step, Stop, System,
 };
-use crate::model::{ix, Flight, LegSwing, Phase, Stance, GROUND, N, N_MECHANICS, PEAK_COMPRESSION};
+use crate::model::phases::{
+    ix, Flight, LegSwing, Phase, Stance, GROUND, N, N_MECHANICS, PEAK_COMPRESSION,
+};
 use crate::params::Params;
 use serde::Serialize;
 
@@ -189,7 +191,7 @@ impl PoincareMap {
         PoincareMap {
             params,
             integrator: Dopri5::new(Options {
-                error_components: crate::model::N_MECHANICS,
+                error_components: crate::model::phases::N_MECHANICS,
                 ..Options::new(params.rtol, params.atol)
             }),
             work: 0,

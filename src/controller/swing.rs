@@ -13,9 +13,12 @@
 //! In [`Swing::Hold`] mode (the canonical SLIP) the leg holds the touchdown
 //! angle all through descent and the liftoff angle all through ascent.
 //!
-//! Only `core` and `libm` are used here: the embedded
-//! [`controller`](crate::controller) shares this module, and a test compiles
-//! it as `#![no_std]`.
+//! Only `core` and `libm` are used here: the model and the embedded
+//! [`controller`](crate::controller) share this module, and a test compiles
+//! it as `#![no_std]` with the rest of the controller. Its indexing is into
+//! the fixed coefficient array within the length [`Bezier::new`] checked.
+
+#![allow(clippy::indexing_slicing)]
 
 /// How the leg moves in flight.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -290,6 +293,7 @@ impl LegSwing {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

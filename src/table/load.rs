@@ -53,8 +53,8 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 
 /// The required leading columns, in order: those `slipsearch table`
-/// writes ([`crate::table::COLUMNS`]).
-pub use crate::table::COLUMNS;
+/// writes ([`crate::table::batch::COLUMNS`]).
+pub use crate::table::batch::COLUMNS;
 
 // Column indices into `COLUMNS`.
 const H_D: usize = 0;

@@ -48,7 +48,7 @@
 //! the thrust's work pays exactly for the damper and the spring energy lost.
 
 use crate::params::Params;
-use crate::roots::{brent, RootError};
+use crate::solve::brent::{brent, RootError};
 use serde::Serialize;
 
 /// The vertical hopper of the design analysis, in SI units.

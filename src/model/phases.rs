@@ -16,10 +16,10 @@
 //!          F_s = k (l0 − l) − d ld,  m pdd = (F_s + F_min) e − m g ẑ
 //! ```
 
+use crate::controller::energy::EnergyShaping;
+use crate::controller::swing::Swing;
 use crate::integrate::{Direction, EventSpec, State, System, MAX_EVENTS};
 use crate::params::Params;
-use crate::swing::Swing;
-use crate::thrust::EnergyShaping;
 
 /// Size of the planar state, quadratures included.
 pub const N: usize = 7;
@@ -46,8 +46,8 @@ pub mod ix {
     pub const DAMPER_WORK: usize = 6;
 }
 
+pub use crate::controller::swing::LegSwing;
 pub use crate::controller::Phase;
-pub use crate::swing::LegSwing;
 
 impl serde::Serialize for Phase {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {

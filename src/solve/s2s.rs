@@ -10,8 +10,8 @@
 //! All derivatives are central differences at `(z*, v_d, u*)` with the steps
 //! of [`FdSteps`]; six map evaluations.
 
-use crate::map::{Apex, MapError, PoincareMap};
-use crate::orbit::{FdSteps, Orbit};
+use crate::model::map::{Apex, MapError, PoincareMap};
+use crate::solve::orbit::{FdSteps, Orbit};
 use serde::Serialize;
 
 /// A complex number, for the eigenvalues of `J`.

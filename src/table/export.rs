@@ -13,7 +13,7 @@
 //! (or the NaN) before using a cell. A degenerate axis (one node) has step
 //! `0`.
 
-use crate::gaintable::{Axis, GainTable};
+use crate::table::load::{Axis, GainTable};
 use std::fmt::Write as _;
 
 /// What the generated files name as their origin.

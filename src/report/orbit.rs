@@ -1,10 +1,10 @@
 //! What the command line prints: one orbit or one map step, as a readable
 //! summary or as one JSON object. Angles in JSON are radians.
 
-use crate::map::{Apex, StepReport};
-use crate::orbit::{Orbit, OrbitWarning};
+use crate::model::map::{Apex, StepReport};
 use crate::params::Params;
-use crate::s2s::{Complex, S2s};
+use crate::solve::orbit::{Orbit, OrbitWarning};
+use crate::solve::s2s::{Complex, S2s};
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -19,7 +19,7 @@ pub struct OrbitSummary {
     /// Whether Newton met the residual tolerance.
     pub converged: bool,
     /// Why Newton stopped.
-    pub stop: crate::orbit::NewtonStop,
+    pub stop: crate::solve::orbit::NewtonStop,
     /// Apex height of the orbit (m).
     pub z_star: f64,
     /// Touchdown angle of the orbit (rad).

@@ -14,7 +14,7 @@
 //!
 //! The model form is the paper's eq. (18) with the orbit's constants folded
 //! into `c` (`c = v_d − A v_d − B u*` for the orbit `(v_d, u*)`), so `A` and
-//! `B` are directly those of [`crate::s2s`].
+//! `B` are directly those of [`crate::solve::s2s`].
 //!
 //! # The error invariant set
 //!
@@ -40,8 +40,9 @@
 //! information to tell `A` from `B`: excite it with target changes
 //! (`slipsearch sim --retarget`), pushes do not help.
 
+use crate::io::AtomicFile;
 use crate::sim::Decision;
-use crate::table::{AtomicFile, TableWriteError};
+use crate::table::batch::TableWriteError;
 use faer::linalg::solvers::SolveLstsq;
 use faer::Mat;
 use serde::Serialize;
@@ -388,5 +389,5 @@ pub fn write_csv(steps: &[Step], path: &Path) -> Result<(), TableWriteError> {
     for s in steps {
         file.line(&csv_row(s))?;
     }
-    file.commit()
+    Ok(file.commit()?)
 }

@@ -3,10 +3,12 @@
 
 use crate::{emit, finite, params, print_json, Failure, ModelArgs};
 use clap::{Args, ValueEnum};
-use slipsearch::cot::{self, CotError, CotJson, CotPoint, CotRequest, FlightController, Start};
-use slipsearch::grid::Axis;
+use slipsearch::analysis::cot::{
+    self, CotError, CotJson, CotPoint, CotRequest, FlightController, Start,
+};
+use slipsearch::io::AtomicFile;
 use slipsearch::plot::{self, Format};
-use slipsearch::table::{self, AtomicFile};
+use slipsearch::table::grid::Axis;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -109,7 +111,7 @@ pub(crate) fn run(args: CotArgs) -> Result<ExitCode, Failure> {
         eprintln!("{total} TWR values in {elapsed:.1} s");
     }
     if let (Some(mut file), Some(path)) = (csv.take(), &args.out) {
-        let io = |e: table::TableWriteError| Failure::Solve(e.to_string());
+        let io = |e: slipsearch::io::WriteError| Failure::Solve(e.to_string());
         file.line(cot::CSV_HEADER).map_err(io)?;
         for point in &points {
             file.line(&cot::csv_row(point)).map_err(io)?;

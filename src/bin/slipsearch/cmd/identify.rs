@@ -2,7 +2,7 @@
 
 use crate::{emit, finite, print_json, Failure};
 use clap::Args;
-use slipsearch::identify::{self, ClosedLoop, Fit, IdentifyError};
+use slipsearch::analysis::identify::{self, ClosedLoop, Fit, IdentifyError};
 use std::path::PathBuf;
 use std::process::ExitCode;
 

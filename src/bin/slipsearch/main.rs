@@ -3,25 +3,24 @@
 //! model that failed, 2 bad input.
 
 use clap::{Args, Parser, Subcommand};
-use slipsearch::design::{self, DesignError, SweepSpec, VerticalHop};
-use slipsearch::export;
-use slipsearch::gaintable::GainTable;
-use slipsearch::grid::{Axis, Grid};
-use slipsearch::map::{Apex, MapError, PoincareMap};
-use slipsearch::orbit::{self, Guess, OrbitError, OrbitRequest, SolverSettings};
+use slipsearch::analysis::design::{self, DesignError, SweepSpec, VerticalHop};
+use slipsearch::io::AtomicFile;
+use slipsearch::model::map::{Apex, MapError, PoincareMap};
+use slipsearch::model::trajectory;
 use slipsearch::params::{parse_angle, Params};
 use slipsearch::plot::{self, Format};
-use slipsearch::report::{MapSummary, OrbitSummary};
-use slipsearch::s2s;
-use slipsearch::table::{self, AtomicFile, Job, Progress, Shard};
-use slipsearch::thrust_bounds::{self, Airframe, BoundsError, Moment};
-use slipsearch::trajectory;
+use slipsearch::report::orbit::{MapSummary, OrbitSummary};
+use slipsearch::rigid::airframe::{self, Airframe, BoundsError, Moment};
+use slipsearch::solve::orbit::{self, Guess, OrbitError, OrbitRequest, SolverSettings};
+use slipsearch::solve::s2s;
+use slipsearch::table::batch::{self, Job, Progress, Shard};
+use slipsearch::table::export;
+use slipsearch::table::grid::{Axis, Grid};
+use slipsearch::table::load::GainTable;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-mod cot_cmd;
-mod identify_cmd;
-mod sim_cmd;
+mod cmd;
 
 #[derive(Parser)]
 #[command(
@@ -138,15 +137,15 @@ enum Command {
     /// Run the embedded controller in closed loop against the SLIP: steady
     /// hopping, pushes, steps in the ground, target changes, lag and noise,
     /// in the plane or in 3-D.
-    Sim(sim_cmd::SimArgs),
+    Sim(cmd::sim::SimArgs),
     /// Cost of transport (paper Fig. 5 c): hopping (closed loop, F_min = 0)
     /// against level flight of a thrust-bounded point mass, over a sweep of
     /// thrust-to-weight ratios.
-    Cot(cot_cmd::CotArgs),
+    Cot(cmd::cot::CotArgs),
     /// Fit the S2S dynamics xd_(k+1) = A xd_k + B u_k + c to a log of steps
     /// (least squares, with standard errors, the residual bound and the
     /// deadbeat controller's error invariant set).
-    Identify(identify_cmd::IdentifyArgs),
+    Identify(cmd::identify::IdentifyArgs),
     /// Vertical hopping design analysis (paper Fig. 5 a, b): the bang-bang
     /// thrust a periodic vertical hop needs, over stiffness, mass and apex
     /// height. Without a subcommand, runs the sweep.
@@ -494,7 +493,7 @@ fn run_design_sweep(args: SweepArgs) -> Result<ExitCode, Failure> {
             )));
         }
     }
-    let input = |e: slipsearch::grid::GridError| Failure::Input(e.to_string());
+    let input = |e: slipsearch::table::grid::GridError| Failure::Input(e.to_string());
     let spec = SweepSpec {
         stiffness: Axis::parse("stiffness", &args.stiffness)
             .map_err(input)?
@@ -524,7 +523,7 @@ fn run_design_sweep(args: SweepArgs) -> Result<ExitCode, Failure> {
     };
     let points = design::sweep(&hopper, &spec).map_err(design_failure)?;
     if let Some(file) = csv.as_mut() {
-        let io = |e: table::TableWriteError| Failure::Solve(e.to_string());
+        let io = |e: slipsearch::io::WriteError| Failure::Solve(e.to_string());
         file.line(design::CSV_HEADER).map_err(io)?;
         for point in &points {
             file.line(&design::csv_row(point, p.s_max)).map_err(io)?;
@@ -597,9 +596,9 @@ fn run_design_sweep(args: SweepArgs) -> Result<ExitCode, Failure> {
 
 fn run(command: Command) -> Result<ExitCode, Failure> {
     match command {
-        Command::Sim(args) => sim_cmd::run(args),
-        Command::Cot(args) => cot_cmd::run(args),
-        Command::Identify(args) => identify_cmd::run(args),
+        Command::Sim(args) => cmd::sim::run(args),
+        Command::Cot(args) => cmd::cot::run(args),
+        Command::Identify(args) => cmd::identify::run(args),
         Command::Design {
             action: None,
             sweep,
@@ -675,9 +674,8 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 c_tau: c_tau.unwrap_or(base.c_tau),
             };
             let moment = Moment { roll, pitch, yaw };
-            let cap = thrust_bounds::twr_cap(&p);
-            let b =
-                thrust_bounds::thrust_bounds(&frame, &moment, Some(cap)).map_err(bounds_failure)?;
+            let cap = airframe::twr_cap(&p);
+            let b = airframe::thrust_bounds(&frame, &moment, Some(cap)).map_err(bounds_failure)?;
             if model.json {
                 #[derive(serde::Serialize)]
                 struct BoundsJson<'a> {
@@ -744,7 +742,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             params: param_args,
         } => {
             let p = params(&param_args)?;
-            let input = |e: slipsearch::grid::GridError| Failure::Input(e.to_string());
+            let input = |e: slipsearch::table::grid::GridError| Failure::Input(e.to_string());
             let grid = Grid::new(
                 Axis::parse("heights", &heights).map_err(input)?,
                 Axis::parse("vels", &vels).map_err(input)?,
@@ -778,7 +776,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                     grid.heights.len()
                 )));
             }
-            if table::sidecar_path(&out) == out {
+            if batch::sidecar_path(&out) == out {
                 return Err(Failure::Input(format!(
                     "--out {} would be overwritten by its JSON sidecar: give the table a .csv name",
                     out.display()
@@ -792,18 +790,18 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             };
             // The files are created (or reopened) before any work, so an
             // unwritable place fails at once with nothing written.
-            let write_err = |e: table::TableWriteError| Failure::Input(e.to_string());
+            let write_err = |e: batch::TableWriteError| Failure::Input(e.to_string());
             let mut progress = if resume {
                 Progress::resume(&job, &out).map_err(write_err)?
             } else {
                 Progress::start(&job, &out).map_err(write_err)?
             };
             let started = std::time::Instant::now();
-            let solve_err = |e: table::TableWriteError| Failure::Solve(e.to_string());
+            let solve_err = |e: batch::TableWriteError| Failure::Solve(e.to_string());
             let rows = shard.rows(grid.heights.len());
             let already = (progress.next_row() - rows.start) * grid.vels.len();
             let mut bar = ProgressBar::new(rows.len() * grid.vels.len(), already);
-            let complete = table::run(&job, &mut progress, interrupt_after, |done| bar.show(done))
+            let complete = batch::run(&job, &mut progress, interrupt_after, |done| bar.show(done))
                 .map_err(solve_err)?;
             bar.clear();
             if !complete {
@@ -819,13 +817,13 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 summary.failed.len(),
                 summary.flagged.len(),
                 out.display(),
-                table::sidecar_path(&out).display()
+                batch::sidecar_path(&out).display()
             );
             Ok(ExitCode::SUCCESS)
         }
         Command::Merge { parts, out } => {
-            table::merge(&parts, &out).map_err(|e| match e {
-                table::TableWriteError::Merge { .. } => Failure::Input(e.to_string()),
+            batch::merge(&parts, &out).map_err(|e| match e {
+                batch::TableWriteError::Merge { .. } => Failure::Input(e.to_string()),
                 _ => Failure::Solve(e.to_string()),
             })?;
             eprintln!("joined {} shares into {}", parts.len(), out.display());
@@ -862,7 +860,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 GainTable::from_csv_path(&table).map_err(|e| Failure::Input(e.to_string()))?;
             // Create every file before writing any, so an unwritable one
             // leaves nothing behind.
-            let write_err = |e: table::TableWriteError| Failure::Input(e.to_string());
+            let write_err = |e: slipsearch::io::WriteError| Failure::Input(e.to_string());
             let mut files = Vec::new();
             for (path, f) in &outputs {
                 files.push((AtomicFile::create(path).map_err(write_err)?, *f));

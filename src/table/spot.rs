@@ -8,9 +8,9 @@
 //! the foothold estimate is off by up to `|zd| dt/2` (under 1 cm).
 
 use crate::controller::{Gains, GainsError};
-use crate::orbit::SolverSettings;
 use crate::params::Params;
-use crate::table;
+use crate::solve::orbit::SolverSettings;
+use crate::table::batch;
 
 /// How far the height nodes reach around each needed height (m).
 const HEIGHT_MARGIN: f64 = 0.05;
@@ -52,10 +52,10 @@ impl SpotTable {
         );
         let vs = nodes(vels.to_vec());
         let settings = SolverSettings::default();
-        let rows: Vec<Vec<table::Cell>> = {
+        let rows: Vec<Vec<batch::Cell>> = {
             use rayon::prelude::*;
             hs.par_iter()
-                .map(|&h| table::solve_row(params, h, &vs, &settings))
+                .map(|&h| batch::solve_row(params, h, &vs, &settings))
                 .collect()
         };
         let mut out = SpotTable {

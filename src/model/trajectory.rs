@@ -4,8 +4,8 @@
 //! reports on).
 
 use crate::integrate::{State, Step};
-use crate::map::{Apex, MapError, PoincareMap, Recorder, StepReport};
-use crate::model::{ix, Flight, Phase, Stance};
+use crate::model::map::{Apex, MapError, PoincareMap, Recorder, StepReport};
+use crate::model::phases::{ix, Flight, Phase, Stance};
 use serde::Serialize;
 
 /// One sample of a hop.

@@ -14,11 +14,13 @@
 //! Files are written under `<out>.partial` and renamed into place once
 //! complete, so no half-written table ever appears under the final name.
 
-use crate::grid::Grid;
-use crate::map::PoincareMap;
-use crate::orbit::{self, Guess, Orbit, OrbitRequest, OrbitWarning, SolverSettings};
+pub use crate::io::atomic::partial_path;
+use crate::io::atomic::{AtomicFile, WriteError};
+use crate::model::map::PoincareMap;
 use crate::params::Params;
-use crate::s2s::{self, S2s};
+use crate::solve::orbit::{self, Guess, Orbit, OrbitRequest, OrbitWarning, SolverSettings};
+use crate::solve::s2s::{self, S2s};
+use crate::table::grid::Grid;
 use serde::Serialize;
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -288,104 +290,11 @@ pub enum TableWriteError {
     Threads { threads: usize, message: String },
 }
 
-/// A file written under `<path>.partial` and renamed into place on
-/// [`AtomicFile::commit`]; dropped uncommitted, it removes the partial file.
-pub struct AtomicFile {
-    path: PathBuf,
-    partial: PathBuf,
-    out: Option<BufWriter<File>>,
-}
-
-impl AtomicFile {
-    /// Creates `<path>.partial` (fails at once if the place is unwritable).
-    pub fn create(path: &Path) -> Result<AtomicFile, TableWriteError> {
-        let partial = partial_path(path);
-        let file = File::create(&partial).map_err(|source| TableWriteError::Io {
-            path: path.to_owned(),
-            source,
-        })?;
-        Ok(AtomicFile {
-            path: path.to_owned(),
-            partial,
-            out: Some(BufWriter::new(file)),
-        })
-    }
-
-    /// Reopens `<path>.partial` left by an interrupted run, cut to its
-    /// first `keep` bytes, for appending.
-    pub fn reopen(path: &Path, keep: u64) -> Result<AtomicFile, TableWriteError> {
-        let partial = partial_path(path);
-        let io = |source| TableWriteError::Io {
-            path: partial.clone(),
-            source,
-        };
-        let file = std::fs::OpenOptions::new()
-            .append(true)
-            .open(&partial)
-            .map_err(io)?;
-        file.set_len(keep).map_err(io)?;
-        Ok(AtomicFile {
-            path: path.to_owned(),
-            partial,
-            out: Some(BufWriter::new(file)),
-        })
-    }
-
-    /// Flushes what was written so far to the partial file.
-    pub fn flush(&mut self) -> Result<(), TableWriteError> {
-        match self.out.as_mut() {
-            Some(w) => w.flush().map_err(|source| TableWriteError::Io {
-                path: self.partial.clone(),
-                source,
-            }),
-            None => Ok(()),
-        }
-    }
-
-    /// Leaves the partial file in place when dropped (an interrupted run
-    /// that can be resumed).
-    pub fn keep_partial(mut self) -> Result<(), TableWriteError> {
-        self.flush()?;
-        self.out = None;
-        Ok(())
-    }
-
-    /// Appends one line.
-    pub fn line(&mut self, text: &str) -> Result<(), TableWriteError> {
-        let io = |source| TableWriteError::Io {
-            path: self.partial.clone(),
-            source,
-        };
-        match self.out.as_mut() {
-            Some(w) => w
-                .write_all(text.as_bytes())
-                .and_then(|()| w.write_all(b"\n"))
-                .map_err(io),
-            None => Ok(()),
-        }
-    }
-
-    /// Flushes, syncs and renames the file into place.
-    pub fn commit(mut self) -> Result<(), TableWriteError> {
-        let io = |path: &Path, source| TableWriteError::Io {
-            path: path.to_owned(),
-            source,
-        };
-        if let Some(w) = self.out.take() {
-            let file = w
-                .into_inner()
-                .map_err(|e| io(&self.partial, e.into_error()))?;
-            file.sync_all().map_err(|e| io(&self.partial, e))?;
-        }
-        std::fs::rename(&self.partial, &self.path).map_err(|e| io(&self.path, e))
-    }
-}
-
-impl Drop for AtomicFile {
-    fn drop(&mut self) {
-        if self.out.is_some() {
-            self.out = None;
-            let _ = std::fs::remove_file(&self.partial);
+impl From<WriteError> for TableWriteError {
+    fn from(e: WriteError) -> Self {
+        TableWriteError::Io {
+            path: e.path,
+            source: e.source,
         }
     }
 }
@@ -642,7 +551,7 @@ impl Progress {
     /// Stops here, leaving the partial files for [`Progress::resume`].
     pub fn interrupt(mut self) -> Result<(), TableWriteError> {
         self.flush()?;
-        self.csv.keep_partial()
+        Ok(self.csv.keep_partial()?)
     }
 
     /// Height rows already done (absolute index of the next one).
@@ -743,7 +652,7 @@ impl Progress {
         let written = text.and_then(|text| match sidecar {
             Some(mut json) => {
                 json.line(&text)?;
-                json.commit()
+                Ok(json.commit()?)
             }
             None => Ok(()),
         });
@@ -779,13 +688,6 @@ fn not_a_directory(out: &Path) -> Result<(), TableWriteError> {
         }
     }
     Ok(())
-}
-
-/// `<out>.partial`.
-pub fn partial_path(out: &Path) -> PathBuf {
-    let mut p = out.as_os_str().to_owned();
-    p.push(".partial");
-    PathBuf::from(p)
 }
 
 /// `<out>.journal`.
@@ -1060,7 +962,7 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<(), TableWriteError> {
     let mut json = AtomicFile::create(&sidecar_path(out))?;
     json.line(&text)?;
     csv.commit()?;
-    json.commit()
+    Ok(json.commit()?)
 }
 
 /// Solves a table in memory (rows in parallel on the global rayon pool, the
@@ -1072,7 +974,7 @@ pub fn solve_in_memory(
     heights: &[f64],
     vels: &[f64],
     settings: &SolverSettings,
-) -> Result<crate::gaintable::GainTable, crate::gaintable::TableError> {
+) -> Result<crate::table::load::GainTable, crate::table::load::TableError> {
     use rayon::prelude::*;
     let rows: Vec<Vec<Cell>> = heights
         .par_iter()
@@ -1084,5 +986,5 @@ pub fn solve_in_memory(
         text.push_str(&cell.csv());
         text.push('\n');
     }
-    crate::gaintable::GainTable::from_csv_reader(text.as_bytes())
+    crate::table::load::GainTable::from_csv_reader(text.as_bytes())
 }

@@ -3,7 +3,7 @@
 //! the apex-height return map at fixed system energy, its fixed points and
 //! the band of angles of attack in which a stable fixed point exists.
 //!
-//! The model is the map of [`crate::map`] with the leg held at the
+//! The model is the map of [`crate::model::map`] with the leg held at the
 //! touchdown angle all through flight ([`Swing::Hold`]), no damping and no
 //! thrust (`d = 0`, `F_min = F_max = 0`, so the CLF-QP thrust is clamped to
 //! 0). It conserves the mechanical energy, so an apex is fixed by its height
@@ -36,9 +36,9 @@
 
 use core::f64::consts::FRAC_PI_2;
 
-use crate::map::{Apex, MapError, PoincareMap, StepReport};
+use crate::controller::swing::Swing;
+use crate::model::map::{Apex, MapError, PoincareMap, StepReport};
 use crate::params::{ParamError, Params};
-use crate::swing::Swing;
 
 /// The constants of the spring-mass model, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]

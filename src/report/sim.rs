@@ -1,7 +1,8 @@
 //! What a run writes: the JSON summary and the per-tick trajectory CSV.
 
-use super::{ApexRecord, Decision, FlagCounts, GroundStep, Push, Retarget, Sample, SimResult};
-use crate::table::{AtomicFile, TableWriteError};
+use crate::io::AtomicFile;
+use crate::sim::{ApexRecord, Decision, FlagCounts, GroundStep, Push, Retarget, Sample, SimResult};
+use crate::table::batch::TableWriteError;
 use serde::Serialize;
 use std::path::Path;
 
@@ -43,14 +44,18 @@ pub struct Summary<'a> {
     /// The target changes.
     pub retargets: &'a [Retarget],
     /// The S2S prediction error of each step and its bound
-    /// ([`super::prediction_errors`]): the model mismatch the error
+    /// ([`crate::sim::prediction_errors`]): the model mismatch the error
     /// invariant set must absorb.
-    pub prediction_errors: super::PredictionErrors,
+    pub prediction_errors: crate::sim::PredictionErrors,
 }
 
 impl<'a> Summary<'a> {
     /// The summary of `result` of `scenario` with stroke limit `s_max` (m).
-    pub fn new(result: &'a SimResult, scenario: &'a super::Scenario, s_max: f64) -> Summary<'a> {
+    pub fn new(
+        result: &'a SimResult,
+        scenario: &'a crate::sim::Scenario,
+        s_max: f64,
+    ) -> Summary<'a> {
         Summary {
             fell: result.fell,
             failure: result.failure.map(|e| e.to_string()),
@@ -69,7 +74,7 @@ impl<'a> Summary<'a> {
             pushes: &scenario.pushes,
             ground_steps: scenario.ground.steps(),
             retargets: &scenario.retargets,
-            prediction_errors: super::prediction_errors(result),
+            prediction_errors: crate::sim::prediction_errors(result),
         }
     }
 
@@ -193,5 +198,5 @@ pub fn write_csv(samples: &[Sample], path: &Path) -> Result<(), TableWriteError>
         line.extend(rest.iter().map(|v| format!("{v:?}")));
         file.line(&line.join(","))?;
     }
-    file.commit()
+    Ok(file.commit()?)
 }

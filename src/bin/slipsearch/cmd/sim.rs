@@ -3,10 +3,12 @@
 use crate::{emit, finite, params, plot_failure, print_json, Failure, ModelArgs};
 use clap::Args;
 use slipsearch::controller::{Gains, Target};
-use slipsearch::gaintable::GainTable;
 use slipsearch::plot::{self, Format};
-use slipsearch::sim::{self, output, spec, spot::SpotTable, Ground, Scenario};
-use slipsearch::table;
+use slipsearch::report::sim as output;
+use slipsearch::sim::{self, spec, Ground, Scenario};
+use slipsearch::table::batch;
+use slipsearch::table::load::GainTable;
+use slipsearch::table::spot::SpotTable;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -215,8 +217,9 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &args.steps {
-        let steps = slipsearch::identify::steps_from_decisions(&result.decisions);
-        slipsearch::identify::write_csv(&steps, path).map_err(|e| Failure::Solve(e.to_string()))?;
+        let steps = slipsearch::analysis::identify::steps_from_decisions(&result.decisions);
+        slipsearch::analysis::identify::write_csv(&steps, path)
+            .map_err(|e| Failure::Solve(e.to_string()))?;
         eprintln!("wrote {} ({} steps)", path.display(), steps.len());
     }
     if let Some(path) = &args.plot {
@@ -237,7 +240,7 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
 
 /// Warns when the table's sidecar names other parameters than the run's.
 fn warn_if_other_params(path: &std::path::Path, p: &slipsearch::params::Params) {
-    let sidecar = table::sidecar_path(path);
+    let sidecar = batch::sidecar_path(path);
     let Ok(text) = std::fs::read_to_string(&sidecar) else {
         return;
     };

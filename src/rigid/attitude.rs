@@ -29,7 +29,7 @@
 use super::model::{attitude, RigidState};
 use super::RigidParams;
 use crate::controller::Command;
-use crate::thrust_bounds::{Airframe, PITCH, ROLL, YAW};
+use crate::rigid::airframe::{Airframe, PITCH, ROLL, YAW};
 use nalgebra::{UnitQuaternion, Vector3};
 
 /// Gains and rate of the attitude loop.

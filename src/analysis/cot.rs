@@ -44,7 +44,8 @@
 
 use crate::controller::Target;
 use crate::params::{ParamError, Params};
-use crate::sim::{self, spot::SpotTable, Scenario, ScenarioError, SimError};
+use crate::sim::{self, Scenario, ScenarioError, SimError};
+use crate::table::spot::SpotTable;
 use serde::Serialize;
 
 /// Length of a run `T_f` (s), paper §V-A.
