@@ -125,3 +125,20 @@ pub fn partial_path(out: &Path) -> PathBuf {
     p.push(".partial");
     PathBuf::from(p)
 }
+
+/// Bytes written through [`Write`] go to the partial file, as [`AtomicFile::line`]'s do.
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self.out.as_mut() {
+            Some(w) => w.write(buf),
+            None => Ok(buf.len()),
+        }
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self.out.as_mut() {
+            Some(w) => w.flush(),
+            None => Ok(()),
+        }
+    }
+}

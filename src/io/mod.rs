@@ -1,5 +1,8 @@
-//! Files: one atomic writer ([`atomic`]) that every output goes through.
+//! Files: one atomic writer ([`atomic`]) that every output goes through, and
+//! CSV written by the `csv` crate's writer on top of it ([`csv`]).
 
 pub mod atomic;
+pub mod csv;
 
 pub use atomic::{AtomicFile, WriteError};
+pub use csv::CsvFile;

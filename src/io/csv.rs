@@ -1,0 +1,118 @@
+//! CSV output through the `csv` crate's writer, so that every file quotes
+//! and escapes its text fields by one rule (RFC 4180: a field is quoted only
+//! when it needs to be, and a quote inside is doubled).
+//!
+//! Numbers are written in their shortest form that reads back exactly
+//! ([`num`]); a missing number is an empty field ([`opt`]).
+
+use super::atomic::{AtomicFile, WriteError};
+use std::path::{Path, PathBuf};
+
+/// A CSV file written atomically: its records go to `<path>.partial`, which
+/// [`CsvFile::commit`] syncs and renames into place.
+pub struct CsvFile {
+    path: PathBuf,
+    writer: csv::Writer<AtomicFile>,
+}
+
+impl CsvFile {
+    /// Creates `<path>.partial` and writes the header.
+    pub fn create<I, T>(path: &Path, header: I) -> Result<CsvFile, WriteError>
+    where
+        I: IntoIterator<Item = T>,
+        T: AsRef<[u8]>,
+    {
+        let mut file = CsvFile {
+            path: path.to_owned(),
+            writer: builder().from_writer(AtomicFile::create(path)?),
+        };
+        file.record(header)?;
+        Ok(file)
+    }
+
+    /// Appends one record.
+    pub fn record<I, T>(&mut self, fields: I) -> Result<(), WriteError>
+    where
+        I: IntoIterator<Item = T>,
+        T: AsRef<[u8]>,
+    {
+        self.writer
+            .write_record(fields)
+            .map_err(|e| write_error(&self.path, e))
+    }
+
+    /// Flushes, syncs and renames the file into place.
+    pub fn commit(self) -> Result<(), WriteError> {
+        let CsvFile { path, writer } = self;
+        match writer.into_inner() {
+            Ok(file) => file.commit(),
+            Err(e) => Err(WriteError {
+                path,
+                source: std::io::Error::new(e.error().kind(), e.error().to_string()),
+            }),
+        }
+    }
+}
+
+/// One record as a line of text without its line end, quoted as
+/// [`CsvFile`] quotes it: for output streamed line by line.
+pub fn line<I, T>(fields: I) -> String
+where
+    I: IntoIterator<Item = T>,
+    T: AsRef<[u8]>,
+{
+    let mut w = builder().from_writer(Vec::new());
+    // Writing to memory cannot fail, and every field is UTF-8 text.
+    let _ = w.write_record(fields);
+    let bytes = w.into_inner().unwrap_or_default();
+    let mut text = String::from_utf8_lossy(&bytes).into_owned();
+    if text.ends_with('\n') {
+        text.pop();
+    }
+    text
+}
+
+/// A number in its shortest form that reads back to the same `f64`.
+pub fn num(x: f64) -> String {
+    format!("{x:?}")
+}
+
+/// A number, or an empty field for none.
+pub fn opt(x: Option<f64>) -> String {
+    x.map_or_else(String::new, num)
+}
+
+/// The one writer configuration: `\n` line ends, quoting only when needed.
+fn builder() -> csv::WriterBuilder {
+    let mut b = csv::WriterBuilder::new();
+    b.terminator(csv::Terminator::Any(b'\n'))
+        .quote_style(csv::QuoteStyle::Necessary);
+    b
+}
+
+fn write_error(path: &Path, e: csv::Error) -> WriteError {
+    let source = match e.into_kind() {
+        csv::ErrorKind::Io(io) => io,
+        other => std::io::Error::other(format!("{other:?}")),
+    };
+    WriteError {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// RFC 4180 quoting, checked against the rule itself: only fields with
+    /// a comma, a quote or a line break are quoted, and quotes are doubled.
+    #[test]
+    fn quotes_only_what_needs_it() {
+        assert_eq!(line(["a", "1.5", ""]), "a,1.5,");
+        assert_eq!(line(["x, y", "say \"no\""]), "\"x, y\",\"say \"\"no\"\"\"");
+        assert_eq!(num(0.1), "0.1");
+        assert_eq!(num(1e-12), "1e-12");
+        assert_eq!(opt(None), "");
+    }
+}
