@@ -6,12 +6,12 @@
 //! r(z, u) = ( z' − z ,  xd' − v_d ) = 0,   (z', xd') = P(z, v_d, u; h_d)
 //! ```
 //!
-//! by Newton's method on a central-difference Jacobian with a backtracking
-//! line search on `‖r‖∞`, stopping at `‖r‖∞ ≤ 1e-9` (metres and metres per
-//! second mixed, as MODEL.md states it). The Jacobian (four map evaluations)
-//! is reused, with Broyden's rank-one update after each step, while the
-//! residual contracts at least tenfold per step, and recomputed otherwise. The apex height is an unknown, so a
-//! request the thrust bounds cannot sustain shows honestly as `z* < h_d`.
+//! by Newton's method ([`newton`](super::newton): a central-difference
+//! Jacobian of four map evaluations, reused with Broyden's update while the
+//! residual contracts, and a backtracking line search on `‖r‖∞`), stopping
+//! at `‖r‖∞ ≤ 1e-9` (metres and metres per second mixed, as MODEL.md states
+//! it). The apex height is an unknown, so a request the thrust bounds cannot
+//! sustain shows honestly as `z* < h_d`.
 //!
 //! First guess: `z = h_d` and the neutral-point angle
 //! `u0 = asin(v_d T_s / (2 l0))`, `T_s = π sqrt(m/k)`. If Newton fails from
@@ -25,58 +25,18 @@
 //! or collapses onto the touchdown height from the default guess and
 //! continuation alike.
 
+use super::newton;
+// The parts of the solver's settings and results defined beside it.
+pub use super::fd::FdSteps;
+pub use super::newton::NewtonStop;
 use crate::model::map::{Apex, MapError, PoincareMap, StepReport};
 use serde::Serialize;
 
 /// Residual max-norm at which Newton stops (MODEL.md §6).
 pub const RESIDUAL_TOL: f64 = 1e-9;
 
-/// A Newton Jacobian whose determinant is below this fraction of the
-/// product of its row sums is singular at the finite differences' noise.
-const SINGULAR: f64 = 1e-6;
-
 /// An orbit whose apex misses `h_d` by more than this is flagged (m).
 pub const HEIGHT_WARN: f64 = 0.01;
-
-/// Finite-difference steps, for the Newton Jacobian and the S2S
-/// linearisation alike.
-///
-/// Central differences have truncation error `h² f'''/6` and rounding error
-/// `ε_f/h`, where `ε_f` is the accuracy of one map evaluation. With the
-/// integrator at `rtol = 1e-10`, `ε_f ≈ 1e-11`, and the error is smallest
-/// near `h = ∛(3 ε_f) ≈ 3e-4` times the unknown's scale (order one here);
-/// 2e-4 is used. Halving the steps moves `A` and `B` by less than 1e-6
-/// relative (a test checks it), well below the seven digits printed.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct FdSteps {
-    /// Step in apex height (m).
-    pub z: f64,
-    /// Step in apex velocity (m/s).
-    pub v: f64,
-    /// Step in touchdown angle (rad).
-    pub u: f64,
-}
-
-impl Default for FdSteps {
-    fn default() -> Self {
-        FdSteps {
-            z: 2e-4,
-            v: 2e-4,
-            u: 2e-4,
-        }
-    }
-}
-
-impl FdSteps {
-    /// All steps scaled by `factor`.
-    pub fn scaled(self, factor: f64) -> FdSteps {
-        FdSteps {
-            z: self.z * factor,
-            v: self.v * factor,
-            u: self.u * factor,
-        }
-    }
-}
 
 /// Settings of the orbit solver.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -116,31 +76,13 @@ pub enum Guess {
     /// A given starting point (e.g. a neighbour's solution) (m), (rad).
     At { z: f64, u: f64 },
     /// A neighbour's solution with the residual Jacobian `∂r/∂(z, u)` there
-    /// (see [`residual_jacobian`]), reused as Newton's first Jacobian and
+    /// (see [`S2s::residual_jacobian`](super::s2s::S2s::residual_jacobian)), reused as Newton's first Jacobian and
     /// recomputed if it stops serving.
     Near {
         z: f64,
         u: f64,
         jacobian: [[f64; 2]; 2],
     },
-}
-
-/// The residual Jacobian `∂r/∂(z, u) = [[∂z'/∂z − 1, Bz], [∂xd'/∂z, B]]`
-/// from an orbit's S2S linearisation.
-pub fn residual_jacobian(s2s: &crate::solve::s2s::S2s) -> [[f64; 2]; 2] {
-    [[s2s.j[0][0] - 1.0, s2s.bz], [s2s.j[1][0], s2s.b]]
-}
-
-/// Why Newton stopped.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum NewtonStop {
-    /// The residual reached the tolerance.
-    Converged,
-    /// The iteration limit was reached.
-    MaxIterations,
-    /// No step along the Newton direction reduced the residual.
-    LineSearchFailed,
 }
 
 /// Something about a converged orbit the user should know.
@@ -355,46 +297,9 @@ fn continuation(
     Ok(orbit)
 }
 
-/// The residual `r(z, u)` and the map's report there.
-fn residual(
-    map: &mut PoincareMap,
-    request: OrbitRequest,
-    z: f64,
-    u: f64,
-) -> Result<[f64; 2], MapError> {
-    let r = map.next_apex(Apex { z, xd: request.v_d }, u, request.h_d)?;
-    Ok([r.z_next - z, r.v_next - request.v_d])
-}
-
-fn max_norm(r: &[f64; 2]) -> f64 {
-    r[0].abs().max(r[1].abs())
-}
-
-/// The central-difference Jacobian of `r` with respect to `(z, u)`.
-fn jacobian(
-    map: &mut PoincareMap,
-    request: OrbitRequest,
-    z: f64,
-    u: f64,
-    fd: FdSteps,
-) -> Result<[[f64; 2]; 2], MapError> {
-    let rzp = residual(map, request, z + fd.z, u)?;
-    let rzm = residual(map, request, z - fd.z, u)?;
-    let rup = residual(map, request, z, u + fd.u)?;
-    let rum = residual(map, request, z, u - fd.u)?;
-    Ok([
-        [
-            (rzp[0] - rzm[0]) / (2.0 * fd.z),
-            (rup[0] - rum[0]) / (2.0 * fd.u),
-        ],
-        [
-            (rzp[1] - rzm[1]) / (2.0 * fd.z),
-            (rup[1] - rum[1]) / (2.0 * fd.u),
-        ],
-    ])
-}
-
-/// Newton's method with a backtracking line search from `(z0, u0)`.
+/// Newton's method from `(z0, u0)` on the orbit residual
+/// `r(z, u) = (z' − z, xd' − v_d)`, then the orbit's step report and
+/// warnings at the last iterate.
 fn newton(
     map: &mut PoincareMap,
     request: OrbitRequest,
@@ -403,92 +308,21 @@ fn newton(
     jac0: Option<[[f64; 2]; 2]>,
     settings: &SolverSettings,
 ) -> Result<Orbit, OrbitError> {
-    let (mut z, mut u) = (z0, u0);
-    let mut r = residual(map, request, z, u).map_err(|source| OrbitError::Map { z, u, source })?;
-    let mut norm = max_norm(&r);
-    let mut iterations = 0;
-    let fd = settings.fd;
-    // The central-difference Jacobian is recomputed only when the residual
-    // stopped contracting by at least CONTRACTION per step, or when a reused
-    // one fails the line search; in between it is carried along with
-    // Broyden's update (Kelley 1995, §5.4 and ch. 7).
-    const CONTRACTION: f64 = 0.1;
-    let mut jac: Option<[[f64; 2]; 2]> = jac0;
-    let mut fresh = false;
-    let mut prev_norm = f64::INFINITY;
-    let stop = loop {
-        if norm <= settings.tol {
-            break NewtonStop::Converged;
-        }
-        if iterations >= settings.max_iter {
-            break NewtonStop::MaxIterations;
-        }
-        if jac.is_none() || norm > CONTRACTION * prev_norm {
-            match jacobian(map, request, z, u, fd) {
-                Ok(j) => {
-                    jac = Some(j);
-                    fresh = true;
-                }
-                Err(_) => break NewtonStop::LineSearchFailed,
-            }
-        }
-        let Some(j) = jac else {
-            break NewtonStop::LineSearchFailed;
-        };
-        let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
-        let scale = (j[0][0].abs() + j[0][1].abs()) * (j[1][0].abs() + j[1][1].abs());
-        // Finite differences carry noise of about ε_f/h ≈ 1e-7 relative, so
-        // a determinant below 1e-6 of its scale is singular to them.
-        if !det.is_finite() || det.abs() <= SINGULAR * scale.max(f64::MIN_POSITIVE) {
-            if fresh {
-                return Err(OrbitError::Singular { z, u, det });
-            }
-            jac = None;
-            continue;
-        }
-        iterations += 1;
-        let dz = -(j[1][1] * r[0] - j[0][1] * r[1]) / det;
-        let du = -(-j[1][0] * r[0] + j[0][0] * r[1]) / det;
-        // Backtracking: accept the first step that reduces ‖r‖∞ enough.
-        let mut alpha = 1.0;
-        let mut accepted = None;
-        for _ in 0..12 {
-            let (zt, ut) = (z + alpha * dz, u + alpha * du);
-            if let Ok(rt) = residual(map, request, zt, ut) {
-                let nt = max_norm(&rt);
-                if nt <= (1.0 - 1e-4 * alpha) * norm {
-                    accepted = Some((zt, ut, rt, nt));
-                    break;
-                }
-            }
-            alpha *= 0.5;
-        }
-        match accepted {
-            Some((zt, ut, rt, nt)) => {
-                // Broyden's rank-one update keeps the reused Jacobian
-                // consistent with the step just taken:
-                // J += (Δr − J Δx) Δxᵀ / (Δxᵀ Δx).
-                let dx = [zt - z, ut - u];
-                let dr = [rt[0] - r[0], rt[1] - r[1]];
-                let dd = dx[0] * dx[0] + dx[1] * dx[1];
-                if dd > 0.0 {
-                    let mut jn = j;
-                    for row in 0..2 {
-                        let miss = dr[row] - (j[row][0] * dx[0] + j[row][1] * dx[1]);
-                        jn[row][0] += miss * dx[0] / dd;
-                        jn[row][1] += miss * dx[1] / dd;
-                    }
-                    jac = Some(jn);
-                }
-                prev_norm = norm;
-                (z, u, r, norm) = (zt, ut, rt, nt);
-                fresh = false;
-            }
-            // A stale Jacobian may point the wrong way: refresh and retry.
-            None if !fresh => jac = None,
-            None => break NewtonStop::LineSearchFailed,
-        }
+    let residual = |map: &mut PoincareMap, [z, u]: [f64; 2]| -> Result<[f64; 2], MapError> {
+        let r = map.next_apex(Apex { z, xd: request.v_d }, u, request.h_d)?;
+        Ok([r.z_next - z, r.v_next - request.v_d])
     };
+    let options = newton::Options {
+        tol: settings.tol,
+        max_iter: settings.max_iter,
+        steps: [settings.fd.z, settings.fd.u],
+    };
+    let end =
+        newton::solve(|x| residual(map, x), [z0, u0], jac0, &options).map_err(|e| match e {
+            newton::NewtonError::Residual { x: [z, u], source } => OrbitError::Map { z, u, source },
+            newton::NewtonError::Singular { x: [z, u], det } => OrbitError::Singular { z, u, det },
+        })?;
+    let ([z, u], norm, iterations, stop) = (end.x, end.norm, end.iterations, end.stop);
     let step = map
         .step(Apex { z, xd: request.v_d }, u, request.h_d)
         .map_err(|source| OrbitError::Map { z, u, source })?;

@@ -10,8 +10,9 @@
 //! All derivatives are central differences at `(z*, v_d, u*)` with the steps
 //! of [`FdSteps`]; six map evaluations.
 
+use super::fd::FdSteps;
+use super::orbit::Orbit;
 use crate::model::map::{Apex, MapError, PoincareMap};
-use crate::solve::orbit::{FdSteps, Orbit};
 use serde::Serialize;
 
 /// A complex number, for the eigenvalues of `J`.
@@ -43,6 +44,15 @@ pub struct S2s {
     pub j: [[f64; 2]; 2],
     /// Eigenvalues of `J`, the larger modulus first.
     pub eigenvalues: [Complex; 2],
+}
+
+impl S2s {
+    /// The orbit residual's Jacobian `∂r/∂(z, u) = [[∂z'/∂z − 1, Bz],
+    /// [∂xd'/∂z, B]]` from this linearisation, for a neighbouring solve's
+    /// first Newton step ([`Guess::Near`](super::orbit::Guess::Near)).
+    pub fn residual_jacobian(&self) -> [[f64; 2]; 2] {
+        [[self.j[0][0] - 1.0, self.bz], [self.j[1][0], self.b]]
+    }
 }
 
 /// Linearises the map at `orbit` with central differences of steps `fd`.

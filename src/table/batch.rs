@@ -183,7 +183,7 @@ fn near(c: &CellData) -> Guess {
     Guess::Near {
         z: c.z_star,
         u: c.u_star,
-        jacobian: orbit::residual_jacobian(&c.s2s),
+        jacobian: c.s2s.residual_jacobian(),
     }
 }
 
