@@ -6,7 +6,7 @@
 //! r(z, u) = ( z' − z ,  xd' − v_d ) = 0,   (z', xd') = P(z, v_d, u; h_d)
 //! ```
 //!
-//! by Newton's method ([`newton`](super::newton): a central-difference
+//! by Newton's method ([`newton`]: a central-difference
 //! Jacobian of four map evaluations, reused with Broyden's update while the
 //! residual contracts, and a backtracking line search on `‖r‖∞`), stopping
 //! at `‖r‖∞ ≤ 1e-9` (metres and metres per second mixed, as MODEL.md states
