@@ -134,7 +134,6 @@ pub struct PoincareMap {
     work: usize,
 }
 
-/// Tracks the peak thrust over accepted steps and the peak compression.
 /// Receives the accepted steps of every phase, e.g. to sample the
 /// trajectory; `()` receives nothing.
 pub trait Recorder {
@@ -146,7 +145,9 @@ pub trait Recorder {
 
 impl Recorder for () {}
 
-/// Only for the full report (`M = N`): the fast path keeps no peaks.
+/// Tracks the peak thrust over accepted steps and the peak compression,
+/// and passes each step on to a [`Recorder`]. Only for the full report
+/// (`M = N`): the fast path keeps no peaks.
 struct Peaks<'a, S, R> {
     sys: &'a S,
     peak_thrust: f64,
