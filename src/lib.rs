@@ -64,7 +64,7 @@
 //!   lag, sensor noise, target changes.
 //! * [`rigid`]: the rigid-body PogoX of the paper's Section III (floating
 //!   base, prismatic leg, plastic impacts, rotors and the attitude loop) as
-//!   a second plant ([`sim::run_rigid`]).
+//!   a second plant ([`rigid::run`]).
 //!
 //! ```
 //! use slipsearch::controller::Target;

@@ -244,7 +244,7 @@ mod closed_loop {
         let rigid = RigidParams::pogox_rigid();
         let mut c = p.controller();
         c.bias_correction = bias_correction;
-        let r = sim::run_rigid(&p, &rigid, c, table.gains(), scenario).unwrap();
+        let r = slipsearch::rigid::run(&p, &rigid, c, table.gains(), scenario).unwrap();
         assert!(!r.fell, "fell: {:?}", r.failure);
         r
     }
@@ -375,7 +375,7 @@ fn a_leg_that_folds_is_a_fall() {
         v_x: 0.5,
         v_y: 0.0,
     };
-    let r = sim::run_rigid(
+    let r = slipsearch::rigid::run(
         &p,
         &rigid,
         p.controller(),

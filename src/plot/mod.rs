@@ -952,7 +952,7 @@ impl Figure for SimFigure<'_> {
         let t_end = s.last().map_or(1.0, |x| x.plant.t);
         let times = nonempty(0.0, t_end);
         let lateral = self.lateral();
-        let line = |f: &dyn Fn(&crate::sim::Sample) -> f64| -> Vec<(f64, f64)> {
+        let line = |f: &dyn Fn(&crate::sim::TickSample) -> f64| -> Vec<(f64, f64)> {
             s.iter().map(|x| (x.plant.t, f(x))).collect()
         };
         let time = "time (s)";

@@ -1,14 +1,17 @@
 //! What a run writes: the JSON summary and the per-tick trajectory CSV.
 
-use crate::io::AtomicFile;
-use crate::sim::{ApexRecord, Decision, FlagCounts, GroundStep, Push, Retarget, Sample, SimResult};
-use crate::table::batch::TableWriteError;
+use crate::io::csv::num;
+use crate::io::{CsvFile, WriteError};
+use crate::sim::{
+    ApexRecord, Decision, FlagCounts, GroundStep, PredictionErrors, Push, Retarget, Scenario,
+    SimResult, TickSample,
+};
 use serde::Serialize;
 use std::path::Path;
 
 /// The summary `slipsearch sim --json` prints.
 #[derive(Clone, Debug, Serialize)]
-pub struct Summary<'a> {
+pub struct RunSummary<'a> {
     /// Whether the run ended early.
     pub fell: bool,
     /// Why, if it did.
@@ -46,17 +49,13 @@ pub struct Summary<'a> {
     /// The S2S prediction error of each step and its bound
     /// ([`crate::sim::prediction_errors`]): the model mismatch the error
     /// invariant set must absorb.
-    pub prediction_errors: crate::sim::PredictionErrors,
+    pub prediction_errors: PredictionErrors,
 }
 
-impl<'a> Summary<'a> {
+impl<'a> RunSummary<'a> {
     /// The summary of `result` of `scenario` with stroke limit `s_max` (m).
-    pub fn new(
-        result: &'a SimResult,
-        scenario: &'a crate::sim::Scenario,
-        s_max: f64,
-    ) -> Summary<'a> {
-        Summary {
+    pub fn new(result: &'a SimResult, scenario: &'a Scenario, s_max: f64) -> RunSummary<'a> {
+        RunSummary {
             fell: result.fell,
             failure: result.failure.map(|e| e.to_string()),
             t_end: result.t_end,
@@ -157,9 +156,8 @@ pub const COLUMNS: [&str; 27] = [
 
 /// Writes the samples as CSV (atomically: `<path>.partial`, then renamed).
 /// Units: SI (s, m, m/s, rad, N, N·s).
-pub fn write_csv(samples: &[Sample], path: &Path) -> Result<(), TableWriteError> {
-    let mut file = AtomicFile::create(path)?;
-    file.line(&COLUMNS.join(","))?;
+pub fn write_csv(samples: &[TickSample], path: &Path) -> Result<(), WriteError> {
+    let mut file = CsvFile::create(path, COLUMNS)?;
     for s in samples {
         let p = &s.plant;
         let c = &s.command;
@@ -172,7 +170,7 @@ pub fn write_csv(samples: &[Sample], path: &Path) -> Result<(), TableWriteError>
             p.velocity[1],
             p.velocity[2],
         ];
-        let mut line: Vec<String> = nums.iter().map(|v| format!("{v:?}")).collect();
+        let mut line: Vec<String> = nums.iter().copied().map(num).collect();
         line.push(p.phase.name().into());
         line.push(c.phase.name().into());
         let rest = [
@@ -195,8 +193,8 @@ pub fn write_csv(samples: &[Sample], path: &Path) -> Result<(), TableWriteError>
             s.target.v_y,
             p.impulse,
         ];
-        line.extend(rest.iter().map(|v| format!("{v:?}")));
-        file.line(&line.join(","))?;
+        line.extend(rest.iter().copied().map(num));
+        file.record(&line)?;
     }
-    Ok(file.commit()?)
+    file.commit()
 }

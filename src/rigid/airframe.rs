@@ -1,7 +1,9 @@
-//! Total-thrust bounds of the quadrotor that carries PogoX (paper §II-D):
-//! the smallest and largest total thrust `F_t` whose rotor thrusts stay in
-//! their range while they realise the body moment the attitude controller
-//! asks for.
+//! The X quadrotor that carries PogoX (paper §II-D): its geometry and
+//! rotor limits ([`Airframe`]), the allocation of total thrust and body
+//! moment to its four rotors ([`Airframe::rotor_thrusts`]), and the
+//! total-thrust bounds ([`thrust_bounds`]): the smallest and largest total
+//! thrust `F_t` whose rotor thrusts stay in their range while they realise
+//! the body moment the attitude controller asks for.
 //!
 //! The paper's linear program, written in rotor thrusts `f_i = k_t τ_i`:
 //!

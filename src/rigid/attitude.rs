@@ -1,7 +1,7 @@
-//! The flight controller between the hopping controller and the rotors
-//! (the paper's off-board mode): a PID attitude loop at its own rate and
-//! the allocation of total thrust and body torque to the four rotors, with
-//! saturation.
+//! The attitude loop: the flight controller between the hopping
+//! controller and the rotors (the paper's off-board mode), a PID loop at
+//! its own rate ([`AttitudeLoop`]) and the allocation of total thrust and
+//! body torque to the four rotors with saturation ([`allocate`]).
 //!
 //! ```text
 //! q_d   = Rz(−ψ) Ry(−θ) Rx(φ)                     from the command (roll φ, pitch θ, yaw ψ)

@@ -89,14 +89,12 @@ pub struct SlipPlant {
 
 /// Flight right-hand side with the tick's command and force held.
 struct FlightSys {
-    inv_m: f64,
-    g: f64,
+    body: Body,
     l0: f64,
     thrust: f64,
     leg_cmd: [f64; 2],
     /// `1/τ`, 0 without lag.
     inv_lag: f64,
-    force: [f64; 2],
     flight: Flight,
     events: [EventSpec; 3],
 }
@@ -116,10 +114,22 @@ fn leg_direction(y: &State<N>) -> [f64; 3] {
     controller::foot_direction([y[ix::THETA], y[ix::THETA + 1]])
 }
 
-impl System<N> for FlightSys {
-    fn rhs(&self, _t: f64, y: &State<N>, dy: &mut State<N>) {
-        let n = leg_direction(y);
-        let a = self.thrust * self.inv_m;
+/// The mass and the forces on it besides the leg's, held over an
+/// integration call (both phases).
+#[derive(Clone, Copy, Debug)]
+struct Body {
+    /// `1/m` (1/kg).
+    inv_m: f64,
+    /// Gravity (m/s²).
+    g: f64,
+    /// The horizontal external force `(F_x, F_y)` (N).
+    force: [f64; 2],
+}
+
+impl Body {
+    /// The mass's motion: `ṗ = v`, `v̇ = a e + F_ext/m − g ẑ` with the leg's
+    /// acceleration `a` (m/s²) along the unit vector `e`.
+    fn translate(&self, y: &State<N>, dy: &mut State<N>, a: f64, e: [f64; 3]) {
         for i in 0..3 {
             dy[ix::P + i] = y[ix::V + i];
             let ext = if i < 2 {
@@ -127,8 +137,16 @@ impl System<N> for FlightSys {
             } else {
                 -self.g
             };
-            dy[ix::V + i] = -a * n[i] + ext;
+            dy[ix::V + i] = a * e[i] + ext;
         }
+    }
+}
+
+impl System<N> for FlightSys {
+    fn rhs(&self, _t: f64, y: &State<N>, dy: &mut State<N>) {
+        let n = leg_direction(y);
+        let a = self.thrust * self.body.inv_m;
+        self.body.translate(y, dy, -a, n);
         for i in 0..2 {
             dy[ix::THETA + i] = (self.leg_cmd[i] - y[ix::THETA + i]) * self.inv_lag;
         }
@@ -154,13 +172,11 @@ impl System<N> for FlightSys {
 
 /// Stance right-hand side.
 struct StanceSys {
-    inv_m: f64,
-    g: f64,
+    body: Body,
     k: f64,
     d: f64,
     l0: f64,
     thrust: f64,
-    force: [f64; 2],
     foot: [f64; 3],
 }
 
@@ -202,16 +218,8 @@ impl StanceSys {
 impl System<N> for StanceSys {
     fn rhs(&self, _t: f64, y: &State<N>, dy: &mut State<N>) {
         let leg = self.leg(y);
-        let a = (leg.force + self.thrust) * self.inv_m;
-        for i in 0..3 {
-            dy[ix::P + i] = y[ix::V + i];
-            let ext = if i < 2 {
-                self.force[i] * self.inv_m
-            } else {
-                -self.g
-            };
-            dy[ix::V + i] = a * leg.e[i] + ext;
-        }
+        let a = (leg.force + self.thrust) * self.body.inv_m;
+        self.body.translate(y, dy, a, leg.e);
         dy[ix::THETA] = 0.0;
         dy[ix::THETA + 1] = 0.0;
         dy[ix::IMPULSE] = self.thrust;
@@ -384,13 +392,11 @@ impl SlipPlant {
         let mut events = FlightSys::ASCENT;
         events[0] = events[0].sampled(curvature);
         FlightSys {
-            inv_m: 1.0 / p.m,
-            g: p.g,
+            body: self.body(force),
             l0: p.l0,
             thrust: cmd.thrust,
             leg_cmd: cmd.leg,
             inv_lag: if self.lag > 0.0 { 1.0 / self.lag } else { 0.0 },
-            force,
             flight,
             events,
         }
@@ -399,14 +405,21 @@ impl SlipPlant {
     fn stance_sys(&self, thrust: f64, force: [f64; 2], foot: [f64; 3]) -> StanceSys {
         let p = &self.params;
         StanceSys {
-            inv_m: 1.0 / p.m,
-            g: p.g,
+            body: self.body(force),
             k: p.k,
             d: p.d,
             l0: p.l0,
             thrust,
-            force,
             foot,
+        }
+    }
+
+    /// The mass under gravity and the horizontal force `force` (N).
+    fn body(&self, force: [f64; 2]) -> Body {
+        Body {
+            inv_m: 1.0 / self.params.m,
+            g: self.params.g,
+            force,
         }
     }
 

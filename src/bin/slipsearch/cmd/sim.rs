@@ -5,7 +5,7 @@ use clap::Args;
 use slipsearch::controller::{Gains, Target};
 use slipsearch::plot::{self, Format};
 use slipsearch::report::sim as output;
-use slipsearch::sim::{self, spec, Ground, Scenario};
+use slipsearch::sim::{self, Ground, GroundStep, Noise, Push, Retarget, Scenario};
 use slipsearch::table::batch;
 use slipsearch::table::load::GainTable;
 use slipsearch::table::spot::SpotTable;
@@ -119,21 +119,21 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
     for text in &args.push {
         scenario
             .pushes
-            .push(spec::push(text, 0).map_err(|e| input(format!("--push {e}")))?);
+            .push(Push::parse(text, 0).map_err(|e| input(format!("--push {e}")))?);
     }
     for text in &args.push_y {
         scenario
             .pushes
-            .push(spec::push(text, 1).map_err(|e| input(format!("--push-y {e}")))?);
+            .push(Push::parse(text, 1).map_err(|e| input(format!("--push-y {e}")))?);
     }
     let steps = args
         .step
         .iter()
-        .map(|t| spec::step(t).map_err(|e| input(format!("--step {e}"))))
+        .map(|t| GroundStep::parse(t).map_err(|e| input(format!("--step {e}"))))
         .collect::<Result<Vec<_>, _>>()?;
     scenario.ground = Ground::new(steps).map_err(|e| input(e.to_string()))?;
     for text in &args.retarget {
-        let r = spec::retarget(text).map_err(|e| input(format!("--retarget {e}")))?;
+        let r = Retarget::parse(text).map_err(|e| input(format!("--retarget {e}")))?;
         if !spatial && r.v_y != 0.0 {
             return Err(input(format!(
                 "--retarget {text}: a lateral velocity needs the 3-D model: add --dim 3"
@@ -142,7 +142,8 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
         scenario.retargets.push(r);
     }
     if let Some(text) = &args.noise {
-        scenario.noise = spec::noise(text, args.seed).map_err(|e| input(format!("--noise {e}")))?;
+        scenario.noise =
+            Noise::parse(text, args.seed).map_err(|e| input(format!("--noise {e}")))?;
     }
     scenario.record = args.out.is_some() || args.plot.is_some();
     let mut config = p.controller();
@@ -202,11 +203,11 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
         PlantKind::Slip => sim::run(&p, config, gains, &scenario),
         PlantKind::Rigid => {
             let rigid = slipsearch::rigid::RigidParams::from_slip(&p);
-            sim::run_rigid(&p, &rigid, config, gains, &scenario)
+            slipsearch::rigid::run(&p, &rigid, config, gains, &scenario)
         }
     }
     .map_err(|e| input(e.to_string()))?;
-    let summary = output::Summary::new(&result, &scenario, p.s_max);
+    let summary = output::RunSummary::new(&result, &scenario, p.s_max);
     if args.model.json {
         print_json(&summary)?;
     } else {

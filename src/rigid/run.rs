@@ -1,0 +1,43 @@
+//! The embedded controller in closed loop against the rigid-body model:
+//! the tick loop of [`crate::sim`] with a [`RigidPlant`] as the plant.
+
+use super::params::RigidParams;
+use super::plant::{Drive, RigidPlant, RigidStart};
+use crate::controller::{self, Controller, Gains};
+use crate::params::Params;
+use crate::sim::{self, Scenario, ScenarioError, SimResult};
+
+/// Runs `scenario` with the controller `config` reading `gains` (designed
+/// on the SLIP of `params`) against the rigid-body model `rigid`
+/// ([`RigidPlant`]), started at the apex with the leg at `θn`. The
+/// attitude loop is the rigid plant's lag: a scenario with `lag` > 0 is
+/// refused.
+pub fn run(
+    params: &Params,
+    rigid: &RigidParams,
+    config: controller::Config,
+    gains: Gains<'_>,
+    scenario: &Scenario,
+) -> Result<SimResult, ScenarioError> {
+    sim::check_run(params, &config, scenario)?;
+    rigid.validate().map_err(|e| ScenarioError::Invalid {
+        what: "--plant rigid",
+        why: e.to_string(),
+    })?;
+    if scenario.lag != 0.0 {
+        return Err(ScenarioError::Invalid {
+            what: "--lag",
+            why: "the rigid plant's attitude loop is its lag; --lag is for the SLIP plant".into(),
+        });
+    }
+    let v = scenario.start_velocity;
+    let start = RigidStart::new(
+        [0.0, 0.0, scenario.start_height],
+        [v[0], v[1], 0.0],
+        [params.theta_n, 0.0],
+    );
+    let plant = RigidPlant::new(rigid, &start, Drive::Attitude, scenario.ground.clone());
+    let z_g = scenario.ground.level(0.0);
+    let ctl = Controller::new(config, gains, z_g)?;
+    sim::run_plant(plant, ctl, scenario)
+}
