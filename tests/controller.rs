@@ -490,7 +490,7 @@ fn bad_tables_and_constants_are_refused() {
 fn compiled_table_is_the_shipped_one_and_acts_alike() {
     let table = shipped();
     let p = Params::pogox();
-    let fresh = slipsearch::table::batch::solve_in_memory(
+    let fresh = slipsearch::table::spot::solve_in_memory(
         &p,
         table.heights(),
         table.vels(),

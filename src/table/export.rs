@@ -13,7 +13,7 @@
 //! (or the NaN) before using a cell. A degenerate axis (one node) has step
 //! `0`.
 
-use crate::table::load::{Axis, GainTable};
+use crate::table::load::{GainTable, NodeAxis};
 use std::fmt::Write as _;
 
 /// What the generated files name as their origin.
@@ -56,7 +56,7 @@ pub fn to_rust(table: &GainTable) -> String {
     );
     let axis = |out: &mut String,
                 (name, unit, s, list): (&str, &str, &str, &str),
-                a: Axis,
+                a: NodeAxis,
                 nodes: &[f64]| {
         let _ = writeln!(out, "/// First {name} node ({unit}).");
         let _ = writeln!(out, "pub const {s}0: f64 = {};", rust_f64(a.start));

@@ -5,6 +5,9 @@
 //! `START + i STEP`, rounded to the decimals written in the range (so
 //! `0.5:1.5:0.05` gives `0.65`, not `0.6500000000000001`), and printed with
 //! the shortest representation that reads back exactly.
+//!
+//! A [`Shard`] is one share of a grid's height rows, for a table solved in
+//! pieces (`--shard I/N`) and merged.
 
 use serde::Serialize;
 
@@ -192,6 +195,34 @@ impl Grid {
     /// Number of cells.
     pub fn cells(&self) -> usize {
         self.heights.len() * self.vels.len()
+    }
+}
+
+/// One share of a grid's height rows: `index` of `count` (1-based), a
+/// contiguous block of rows, so that the shares joined in order are the
+/// whole table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
+pub struct Shard {
+    /// Which share, from 1.
+    pub index: usize,
+    /// How many shares.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole grid.
+    pub const WHOLE: Shard = Shard { index: 1, count: 1 };
+
+    /// Parses `I/N` with `1 ≤ I ≤ N`.
+    pub fn parse(text: &str) -> Option<Shard> {
+        let (i, n) = text.split_once('/')?;
+        let (index, count) = (i.trim().parse().ok()?, n.trim().parse().ok()?);
+        (1 <= index && index <= count).then_some(Shard { index, count })
+    }
+
+    /// The height rows of this share, of `nh` in all.
+    pub fn rows(&self, nh: usize) -> std::ops::Range<usize> {
+        (self.index - 1) * nh / self.count..self.index * nh / self.count
     }
 }
 

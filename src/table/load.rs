@@ -47,26 +47,20 @@
 //! Corners of zero weight are left out, so a query on a node or along a
 //! grid line uses only the cells it lies on, and on a node the result is the
 //! node's value bit for bit.
+//!
+//! Solved cells make a table without a file: [`GainTable::from_cells`]
+//! validates them as the file of those cells would be, and
+//! [`GainTable::from_nodes`] takes nodes that need not be regular (a table
+//! solved on the spot for one run).
 
+use crate::controller::gains::GainsError;
 pub use crate::controller::gains::{Gains, Lookup, LookupError};
+use crate::table::cell::{Cell, CellData};
+use crate::table::columns::{
+    numbers, COLUMNS, COL_A, COL_B, COL_K, CONVERGED, H_D, NUMERIC, STROKE_OK, U_STAR, V_D,
+};
 use std::io::Read;
 use std::path::{Path, PathBuf};
-
-/// The required leading columns, in order: those `slipsearch table`
-/// writes ([`crate::table::batch::COLUMNS`]).
-pub use crate::table::batch::COLUMNS;
-
-// Column indices into `COLUMNS`.
-const H_D: usize = 0;
-const V_D: usize = 1;
-const CONVERGED: usize = 2;
-const U_STAR: usize = 4;
-const COL_A: usize = 5;
-const COL_B: usize = 6;
-const COL_K: usize = 7;
-/// The numeric columns a converged row must fill (`z_star … max_compression`).
-const NUMERIC: core::ops::Range<usize> = 3..12;
-const STROKE_OK: usize = 12;
 
 /// Relative tolerance of the grid-regularity check (the file's values are
 /// rounded to the step's decimals; the shortest round-trip printing of
@@ -213,9 +207,10 @@ pub enum TableError {
     },
 }
 
-/// One regular axis of the grid.
+/// One axis of a table's grid as its first node, spacing and count (as
+/// the exports write it).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Axis {
+pub struct NodeAxis {
     /// First node (m or m/s).
     pub start: f64,
     /// Spacing `(last − start)/(count − 1)`; `0` for a single node.
@@ -224,7 +219,10 @@ pub struct Axis {
     pub count: usize,
 }
 
-/// A validated gain table on a regular `(h_d, v_d)` grid.
+/// A validated gain table on a regular `(h_d, v_d)` grid: loaded from a
+/// file, or from solved cells ([`GainTable::from_cells`]); or, solved on
+/// the spot, on strictly increasing nodes of any spacing
+/// ([`GainTable::from_nodes`], whose axes' steps are the mean spacing).
 ///
 /// Cell arrays are row-major, height-major: cell `(i, j)` (height `i`,
 /// velocity `j`) is at index `i·nv + j`. Failed cells hold `NaN` in the
@@ -287,6 +285,46 @@ impl GainTable {
             return Err(TableError::NoRows);
         }
         GainTable::from_rows(&rows)
+    }
+
+    /// A table of solved cells, in the order of a file's rows, validated as
+    /// a file is (the numbers finite, the grid a regular rectangle in
+    /// order): the table the file of these cells would load as, the errors
+    /// numbering cell `k` as line `k + 2`.
+    pub fn from_cells(cells: &[Cell]) -> Result<GainTable, TableError> {
+        if cells.is_empty() {
+            return Err(TableError::NoRows);
+        }
+        let rows = cells
+            .iter()
+            .zip(2..)
+            .map(|(cell, line)| Row::of_cell(line, cell))
+            .collect::<Result<Vec<Row>, TableError>>()?;
+        GainTable::from_rows(&rows)
+    }
+
+    /// A table of solved `cells` (height-major, `heights.len()·vels.len()`
+    /// of them) on nodes that need only be strictly increasing, not
+    /// regular, validated as [`Gains::new`] validates its arrays: for
+    /// tables solved on the spot. The steps are the mean spacing.
+    pub fn from_nodes(
+        heights: Vec<f64>,
+        vels: Vec<f64>,
+        cells: &[Cell],
+    ) -> Result<GainTable, GainsError> {
+        let (dh, dv) = (mean_step(&heights), mean_step(&vels));
+        let gains = cells.iter().map(|c| c.result.as_ref().ok().map(stored));
+        let table = GainTable::with_cells(heights, vels, dh, dv, gains);
+        Gains::new(
+            &table.heights,
+            &table.vels,
+            &table.converged,
+            &table.u_star,
+            &table.k,
+            &table.a,
+            &table.b,
+        )?;
+        Ok(table)
     }
 
     /// Checks the grid of parsed rows and builds the table.
@@ -375,7 +413,20 @@ impl GainTable {
         }
         let (dh, _) = check_axis(COLUMNS[H_D], &heights, &height_lines)?;
 
-        let n = rows.len();
+        let gains = rows.iter().map(|r| r.gains);
+        Ok(GainTable::with_cells(heights, vels, dh, dv, gains))
+    }
+
+    /// The table of these nodes and steps, with the cells' `(u*, K, A, B)`
+    /// (`None` for a failed cell) in order.
+    fn with_cells(
+        heights: Vec<f64>,
+        vels: Vec<f64>,
+        dh: f64,
+        dv: f64,
+        gains: impl ExactSizeIterator<Item = Option<[f64; 4]>>,
+    ) -> GainTable {
+        let n = gains.len();
         let mut table = GainTable {
             heights,
             vels,
@@ -387,20 +438,20 @@ impl GainTable {
             a: Vec::with_capacity(n),
             b: Vec::with_capacity(n),
         };
-        for r in rows {
-            let [u, k, a, b] = r.gains.unwrap_or([f64::NAN; 4]);
-            table.converged.push(r.gains.is_some());
+        for g in gains {
+            let [u, k, a, b] = g.unwrap_or([f64::NAN; 4]);
+            table.converged.push(g.is_some());
             table.u_star.push(u);
             table.k.push(k);
             table.a.push(a);
             table.b.push(b);
         }
-        Ok(table)
+        table
     }
 
     /// The height axis `h_d` (m).
-    pub fn h_axis(&self) -> Axis {
-        Axis {
+    pub fn h_axis(&self) -> NodeAxis {
+        NodeAxis {
             start: self.heights[0],
             step: self.dh,
             count: self.heights.len(),
@@ -408,8 +459,8 @@ impl GainTable {
     }
 
     /// The velocity axis `v_d` (m/s).
-    pub fn v_axis(&self) -> Axis {
-        Axis {
+    pub fn v_axis(&self) -> NodeAxis {
+        NodeAxis {
             start: self.vels[0],
             step: self.dv,
             count: self.vels.len(),
@@ -515,7 +566,7 @@ fn check_axis(
     // the one named; reported as the mean step, the more accurate one.
     let first = nodes[1] - nodes[0];
     let tol = GRID_RTOL * f64::max(1.0, first.abs() * n as f64);
-    let step = (nodes[n - 1] - nodes[0]) / (n - 1) as f64;
+    let step = mean_step(nodes);
     for (k, (&x, &line)) in nodes.iter().zip(lines).enumerate() {
         let expected = nodes[0] + k as f64 * first;
         // Written so that a NaN (overflowing span) fails the check.
@@ -531,6 +582,35 @@ fn check_axis(
         }
     }
     Ok((step, tol))
+}
+
+/// The mean spacing `(x_last − x_0)/(n − 1)` of `nodes`; `0` for fewer
+/// than two.
+fn mean_step(nodes: &[f64]) -> f64 {
+    match (nodes.first(), nodes.last()) {
+        (Some(&first), Some(&last)) if nodes.len() >= 2 => {
+            (last - first) / (nodes.len() - 1) as f64
+        }
+        _ => 0.0,
+    }
+}
+
+/// `(u*, K, A, B)` of a solved cell: what a table stores of it.
+fn stored(c: &CellData) -> [f64; 4] {
+    [c.u_star, c.s2s.k, c.s2s.a, c.s2s.b]
+}
+
+/// `value` of column `k` on `line` if it is finite.
+fn finite(line: u64, k: usize, value: f64) -> Result<f64, TableError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(TableError::NotFinite {
+            line,
+            column: COLUMNS[k],
+            value,
+        })
+    }
 }
 
 /// Reads the next record; `false` at the end.
@@ -622,15 +702,7 @@ fn parse_row(record: &csv::ByteRecord) -> Result<Row, TableError> {
                 column,
                 text: quote(raw),
             })?;
-        if value.is_finite() {
-            Ok(value)
-        } else {
-            Err(TableError::NotFinite {
-                line,
-                column,
-                value,
-            })
-        }
+        finite(line, k, value)
     };
     let boolean = |k: usize| -> Result<bool, TableError> {
         match field(k) {
@@ -660,4 +732,24 @@ fn parse_row(record: &csv::ByteRecord) -> Result<Row, TableError> {
         None
     };
     Ok(Row { line, h, v, gains })
+}
+
+impl Row {
+    /// The row a file of solved cells would hold for `cell` on `line`,
+    /// checked as [`parse_row`] checks a file's: the same fields in the
+    /// same order.
+    fn of_cell(line: u64, cell: &Cell) -> Result<Row, TableError> {
+        let h = finite(line, H_D, cell.h_d)?;
+        let v = finite(line, V_D, cell.v_d)?;
+        let gains = match &cell.result {
+            Ok(c) => {
+                for (k, x) in NUMERIC.zip(numbers(c)) {
+                    finite(line, k, x)?;
+                }
+                Some(stored(c))
+            }
+            Err(_) => None,
+        };
+        Ok(Row { line, h, v, gains })
+    }
 }

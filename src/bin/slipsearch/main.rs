@@ -822,7 +822,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Merge { parts, out } => {
-            batch::merge(&parts, &out).map_err(|e| match e {
+            slipsearch::table::merge::merge(&parts, &out).map_err(|e| match e {
                 batch::TableWriteError::Merge { .. } => Failure::Input(e.to_string()),
                 _ => Failure::Solve(e.to_string()),
             })?;

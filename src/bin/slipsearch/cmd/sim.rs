@@ -6,9 +6,9 @@ use slipsearch::controller::{Gains, Target};
 use slipsearch::plot::{self, Format};
 use slipsearch::report::sim as output;
 use slipsearch::sim::{self, spec, Ground, Scenario};
-use slipsearch::table::batch;
 use slipsearch::table::load::GainTable;
-use slipsearch::table::spot::SpotTable;
+use slipsearch::table::sidecar::{read_sidecar, sidecar_path, SidecarParams};
+use slipsearch::table::spot::{self, SpotNodes, SpotTable};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -157,14 +157,8 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
     })?;
     config.validate().map_err(|e| input(e.to_string()))?;
     scenario.validate().map_err(|e| input(e.to_string()))?;
-    // Every ground level the run can stand on, for the apex height check
-    // and the look-ups solved on the spot.
-    let mut levels = vec![0.0];
-    let mut z = 0.0;
-    for s in scenario.ground.steps() {
-        z += s.rise;
-        levels.push(z);
-    }
+    // Every ground level the run can stand on, for the apex height check.
+    let levels = spot::ground_levels(&scenario.ground);
     if let Some(&top) = levels.iter().max_by(|a, b| a.total_cmp(b)) {
         if target.h_d - top <= p.l0 {
             return Err(input(format!(
@@ -184,14 +178,8 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
             loaded.gains()
         }
         None => {
-            let heights: Vec<f64> = levels.iter().map(|z| target.h_d - z).collect();
-            let mut vels = vec![target.v_x];
-            vels.extend(scenario.retargets.iter().map(|r| r.v_x));
-            if spatial {
-                vels.push(target.v_y);
-                vels.extend(scenario.retargets.iter().map(|r| r.v_y));
-            }
-            solved = SpotTable::solve(&p, &heights, &vels);
+            let nodes = SpotNodes::for_scenario(&scenario, spatial);
+            solved = SpotTable::solve(&p, &nodes.heights, &nodes.vels);
             for (h, v, why) in &solved.failures {
                 eprintln!("warning: no orbit at h_d = {h:?} m, v_d = {v:?} m/s: {why}");
             }
@@ -240,21 +228,16 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
 
 /// Warns when the table's sidecar names other parameters than the run's.
 fn warn_if_other_params(path: &std::path::Path, p: &slipsearch::params::Params) {
-    let sidecar = batch::sidecar_path(path);
-    let Ok(text) = std::fs::read_to_string(&sidecar) else {
+    // A table without a readable sidecar is used as it is, without a word.
+    let Ok(found) = read_sidecar::<SidecarParams>(path) else {
         return;
     };
-    let Ok(json) = serde_json::from_str::<serde_json::Value>(&text) else {
-        return;
-    };
-    if let Some(toml) = json.get("params_toml").and_then(|v| v.as_str()) {
-        if toml != p.to_toml() {
-            eprintln!(
-                "warning: {} was solved with other parameters than this run's (see {}); its \
-                 gains are not this model's",
-                path.display(),
-                sidecar.display()
-            );
-        }
+    if found.params_toml != p.to_toml() {
+        eprintln!(
+            "warning: {} was solved with other parameters than this run's (see {}); its gains \
+             are not this model's",
+            path.display(),
+            sidecar_path(path).display()
+        );
     }
 }

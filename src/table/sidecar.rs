@@ -1,0 +1,180 @@
+//! The JSON sidecar beside a table (`gains.csv` → `gains.json`): the
+//! generator and version, the parameters, the grid, the tolerances, the
+//! columns, the share of the grid and what the run did (the failed cells
+//! with their reasons, the converged cells with a warning); and the typed
+//! read of a sidecar back.
+
+use crate::params::Params;
+use crate::solve::orbit::{OrbitWarning, SolverSettings};
+use crate::table::cell::CONTINUATION_STEP;
+use crate::table::columns;
+use crate::table::grid::{Grid, Shard};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// A failed cell, as the sidecar records it.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FailedCell {
+    /// Desired apex height (m).
+    pub h_d: f64,
+    /// Desired apex velocity (m/s).
+    pub v_d: f64,
+    /// Why it failed.
+    pub reason: String,
+}
+
+/// A cell with a warning, as the sidecar records it.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Flagged {
+    /// Desired apex height (m).
+    pub h_d: f64,
+    /// Desired apex velocity (m/s).
+    pub v_d: f64,
+    /// The warning.
+    pub warning: OrbitWarning,
+    /// As a sentence.
+    pub message: String,
+}
+
+/// What a table run did.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TableSummary {
+    /// Cells in the grid.
+    pub cells: usize,
+    /// Cells that failed.
+    pub failed: Vec<FailedCell>,
+    /// Converged cells with a warning.
+    pub flagged: Vec<Flagged>,
+}
+
+/// The JSON sidecar: everything needed to know what the table is.
+#[derive(Clone, Debug, Serialize)]
+pub struct Sidecar<'a> {
+    /// `slipsearch`.
+    pub generator: &'static str,
+    /// The crate version.
+    pub version: &'static str,
+    /// The parameters, as the TOML file `--params` reads.
+    pub params_toml: String,
+    /// The parameters, as an object.
+    pub params: serde_json::Value,
+    /// The grid.
+    pub grid: &'a Grid,
+    /// Tolerances of the integration and the orbit solve.
+    pub tolerances: serde_json::Value,
+    /// The CSV columns.
+    pub columns: Vec<&'static str>,
+    /// The share of the grid this file holds (absent for the whole grid).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
+    /// Failed cells and flagged ones.
+    pub summary: &'a TableSummary,
+}
+
+impl<'a> Sidecar<'a> {
+    /// The sidecar of the table of `params` over the share `shard` of
+    /// `grid`, whose run did `summary`.
+    pub fn new(
+        params: &Params,
+        grid: &'a Grid,
+        shard: Shard,
+        summary: &'a TableSummary,
+    ) -> Sidecar<'a> {
+        let params_toml = params.to_toml();
+        let params_value = toml::from_str::<toml::Table>(&params_toml)
+            .ok()
+            .and_then(|t| serde_json::to_value(t).ok())
+            .unwrap_or(serde_json::Value::Null);
+        let s = SolverSettings::default();
+        Sidecar {
+            generator: "slipsearch",
+            version: env!("CARGO_PKG_VERSION"),
+            params_toml,
+            params: params_value,
+            grid,
+            tolerances: serde_json::json!({
+                "rtol": params.rtol,
+                "atol": params.atol,
+                "residual_tol": s.tol,
+                "max_iter": s.max_iter,
+                "fd_steps": s.fd,
+                "continuation_step": CONTINUATION_STEP,
+            }),
+            columns: columns::names().collect(),
+            shard: (shard != Shard::WHOLE).then_some(shard),
+            summary,
+        }
+    }
+}
+
+/// The sidecar's path beside `csv`: `gains.csv` → `gains.json`.
+pub fn sidecar_path(csv: &Path) -> PathBuf {
+    csv.with_extension("json")
+}
+
+/// The parameters a table was solved with, as its sidecar records them
+/// (the rest of the sidecar is not read).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct SidecarParams {
+    /// The parameters, as the TOML file `--params` reads.
+    pub params_toml: String,
+}
+
+/// Why a sidecar could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum SidecarError {
+    /// The file cannot be read.
+    #[error("cannot read the sidecar {}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is not JSON, or not of the shape asked for.
+    #[error("{} is not a slipsearch sidecar: {source}", path.display())]
+    Json {
+        path: PathBuf,
+        #[source]
+        source: serde_json::Error,
+    },
+}
+
+/// Reads the sidecar of the table `csv` ([`sidecar_path`]) as a `T`: the
+/// whole of it as a [`serde_json::Value`], or the fields a [`SidecarParams`]
+/// takes.
+pub fn read_sidecar<T: DeserializeOwned>(csv: &Path) -> Result<T, SidecarError> {
+    let path = sidecar_path(csv);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(text) => text,
+        Err(source) => return Err(SidecarError::Io { path, source }),
+    };
+    serde_json::from_str(&text).map_err(|source| SidecarError::Json { path, source })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sidecar_reads_typed_or_says_why_not() {
+        let dir = std::env::temp_dir().join(format!("slipsearch-sidecar-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let csv = dir.join("gains.csv");
+        let json = dir.join("gains.json");
+        assert_eq!(sidecar_path(&csv), json);
+        let e = read_sidecar::<SidecarParams>(&csv).unwrap_err();
+        assert!(matches!(e, SidecarError::Io { .. }), "{e}");
+        std::fs::write(&json, "{\"params_toml\": 3}").unwrap();
+        let e = read_sidecar::<SidecarParams>(&csv).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with(&format!("{} is not a slipsearch sidecar: ", json.display())),
+            "{e}"
+        );
+        std::fs::write(&json, "{\"version\": \"0\", \"params_toml\": \"m = 1\\n\"}").unwrap();
+        let found: SidecarParams = read_sidecar(&csv).unwrap();
+        assert_eq!(found.params_toml, "m = 1\n");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
