@@ -383,10 +383,9 @@ fn toml_float(x: f64) -> String {
 }
 
 /// A derived number for an error message, rounded to 12 significant digits
-/// so that `2.5 · 9.81` reads `24.525`.
-fn short(x: f64) -> String {
-    let rounded = format!("{x:.11e}").parse::<f64>().unwrap_or(x);
-    format!("{rounded:?}")
+/// so that `2.5 · 9.81` reads `24.525` (write it with `{:?}`).
+pub(crate) fn short(x: f64) -> f64 {
+    format!("{x:.11e}").parse::<f64>().unwrap_or(x)
 }
 
 /// Checks `ok` for a finite `x`; a non-finite `x` is refused first.
@@ -445,7 +444,7 @@ impl Params {
                 let ok = self.f_min < weight && self.g_e() > 0.0;
                 rule(key, self.f_min, ok, || {
                     format!(
-                        "must be < m g = {} N so that the equivalent gravity g − f_min/m is positive",
+                        "must be < m g = {:?} N so that the equivalent gravity g − f_min/m is positive",
                         short(weight)
                     )
                 })

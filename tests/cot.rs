@@ -4,7 +4,8 @@
 //! steady and start-up flight, the hopping COT recomputed from the
 //! trajectory, and the command line.
 
-use slipsearch::analysis::cot::{self, CotRequest, FlightController, Infeasible, Start};
+use slipsearch::analysis::cot::{self, CotRequest, Infeasible, Start};
+use slipsearch::analysis::point_mass::FlightController;
 use slipsearch::params::Params;
 use slipsearch::sim;
 use slipsearch::table::spot::SpotTable;

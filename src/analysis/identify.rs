@@ -40,7 +40,8 @@
 //! information to tell `A` from `B`: excite it with target changes
 //! (`slipsearch sim --retarget`), pushes do not help.
 
-use crate::io::AtomicFile;
+use crate::io::csv::{line, num};
+use crate::io::CsvFile;
 use crate::sim::Decision;
 use crate::table::batch::TableWriteError;
 use faer::linalg::solvers::SolveLstsq;
@@ -377,17 +378,23 @@ pub fn steps_from_decisions(decisions: &[Decision]) -> Vec<Step> {
         .collect()
 }
 
-/// One CSV row (values written so that they read back exactly).
+/// The fields of one CSV row, in their shortest form that reads back
+/// exactly.
+fn record(s: &Step) -> [String; 3] {
+    [num(s.xd), num(s.u), num(s.xd_next)]
+}
+
+/// One CSV row of [`CSV_HEADER`] (values written so that they read back
+/// exactly).
 pub fn csv_row(s: &Step) -> String {
-    format!("{:?},{:?},{:?}", s.xd, s.u, s.xd_next)
+    line(record(s))
 }
 
 /// Writes `steps` as a step log to `path`, atomically.
 pub fn write_csv(steps: &[Step], path: &Path) -> Result<(), TableWriteError> {
-    let mut file = AtomicFile::create(path)?;
-    file.line(CSV_HEADER)?;
+    let mut file = CsvFile::create(path, COLUMNS)?;
     for s in steps {
-        file.line(&csv_row(s))?;
+        file.record(record(s))?;
     }
     Ok(file.commit()?)
 }

@@ -1,8 +1,13 @@
-//! The design tools of the paper: vertical hopping in closed form and the
-//! design sweep ([`design`]), the cost of transport of hopping against
-//! flying ([`cot`]) and the S2S dynamics identified from logged steps
-//! ([`identify`]).
+//! The design tools of the paper:
+//!
+//! * [`design`]: vertical hopping with bang-bang thrust in closed form and
+//!   the design sweep of Fig. 5 (a, b) (`design/vertical_hop.rs`,
+//!   `design/oscillator.rs`, `design/thrust_sweep.rs`);
+//! * [`cot`]: the cost of transport of hopping against flying (Fig. 5 c),
+//!   the flying mode a thrust-bounded point mass ([`point_mass`]);
+//! * [`identify`]: the S2S dynamics identified from logged steps.
 
 pub mod cot;
 pub mod design;
 pub mod identify;
+pub mod point_mass;

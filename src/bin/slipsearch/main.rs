@@ -517,20 +517,13 @@ fn run_design_sweep(args: SweepArgs) -> Result<ExitCode, Failure> {
     }
     // The CSV is created before any work, so an unwritable place fails at
     // once with nothing written.
-    let mut csv = match &args.out {
-        Some(path) => Some(AtomicFile::create(path).map_err(|e| Failure::Input(e.to_string()))?),
+    let csv = match &args.out {
+        Some(path) => Some(design::create_csv(path).map_err(|e| Failure::Input(e.to_string()))?),
         None => None,
     };
     let points = design::sweep(&hopper, &spec).map_err(design_failure)?;
-    if let Some(file) = csv.as_mut() {
-        let io = |e: slipsearch::io::WriteError| Failure::Solve(e.to_string());
-        file.line(design::CSV_HEADER).map_err(io)?;
-        for point in &points {
-            file.line(&design::csv_row(point, p.s_max)).map_err(io)?;
-        }
-    }
     if let (Some(file), Some(path)) = (csv, &args.out) {
-        file.commit().map_err(|e| Failure::Solve(e.to_string()))?;
+        design::write_csv(file, &points, p.s_max).map_err(|e| Failure::Solve(e.to_string()))?;
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &args.plot {

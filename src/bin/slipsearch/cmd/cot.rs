@@ -3,10 +3,8 @@
 
 use crate::{emit, finite, params, print_json, Failure, ModelArgs};
 use clap::{Args, ValueEnum};
-use slipsearch::analysis::cot::{
-    self, CotError, CotJson, CotPoint, CotRequest, FlightController, Start,
-};
-use slipsearch::io::AtomicFile;
+use slipsearch::analysis::cot::{self, CotError, CotJson, CotPoint, CotRequest, Start};
+use slipsearch::analysis::point_mass::FlightController;
 use slipsearch::plot::{self, Format};
 use slipsearch::table::grid::Axis;
 use std::path::PathBuf;
@@ -89,7 +87,7 @@ pub(crate) fn run(args: CotArgs) -> Result<ExitCode, Failure> {
     // The CSV is created before any work, so an unwritable place fails at
     // once with nothing written.
     let mut csv = match &args.out {
-        Some(path) => Some(AtomicFile::create(path).map_err(|e| input(e.to_string()))?),
+        Some(path) => Some(cot::create_csv(path).map_err(|e| input(e.to_string()))?),
         None => None,
     };
     let started = std::time::Instant::now();
@@ -110,13 +108,8 @@ pub(crate) fn run(args: CotArgs) -> Result<ExitCode, Failure> {
         }
         eprintln!("{total} TWR values in {elapsed:.1} s");
     }
-    if let (Some(mut file), Some(path)) = (csv.take(), &args.out) {
-        let io = |e: slipsearch::io::WriteError| Failure::Solve(e.to_string());
-        file.line(cot::CSV_HEADER).map_err(io)?;
-        for point in &points {
-            file.line(&cot::csv_row(point)).map_err(io)?;
-        }
-        file.commit().map_err(io)?;
+    if let (Some(file), Some(path)) = (csv.take(), &args.out) {
+        cot::write_csv(file, &points).map_err(|e| Failure::Solve(e.to_string()))?;
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &args.plot {
