@@ -1,0 +1,52 @@
+//! [`PlotError`]: why a figure could not be made.
+
+use std::path::PathBuf;
+
+/// Why a figure could not be made. Every variant names the output path.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// The extension is not `svg` or `png`.
+    #[error(
+        "cannot plot to {}: unsupported format {}; use .svg or .png",
+        path.display(),
+        match extension { Some(e) => format!("`.{e}`"), None => "(no extension)".to_string() }
+    )]
+    Format {
+        path: PathBuf,
+        /// The extension found, if any.
+        extension: Option<String>,
+    },
+    /// Writing or renaming the file failed.
+    #[error("cannot write plot {}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The embedded font could not be parsed (a build defect).
+    #[error("cannot plot to {}: the embedded font DejaVuSans.ttf is invalid", path.display())]
+    Font { path: PathBuf },
+    /// plotters refused to draw.
+    #[error("cannot plot to {}: drawing failed: {message}", path.display())]
+    Draw { path: PathBuf, message: String },
+    /// The PNG encoder failed.
+    #[error("cannot plot to {}: PNG encoding failed: {message}", path.display())]
+    Encode { path: PathBuf, message: String },
+    /// An orbit figure needs at least one sample.
+    #[error("cannot plot to {}: no samples", path.display())]
+    NoSamples { path: PathBuf },
+    /// A value to plot is NaN or infinite.
+    #[error(
+        "cannot plot to {}: {field}{} is not finite ({value:?})",
+        path.display(),
+        match index { Some(i) => format!(" of sample {i}"), None => String::new() }
+    )]
+    NonFinite {
+        path: PathBuf,
+        /// The sample, report or parameter field.
+        field: &'static str,
+        /// Index of the sample, `None` for a report or parameter field.
+        index: Option<usize>,
+        value: f64,
+    },
+}
