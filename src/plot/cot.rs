@@ -2,10 +2,8 @@
 //! hopping and flying on a logarithmic axis, with the TWR where flying is
 //! infeasible shaded.
 
-use super::chart::{
-    padded, Curve, CAPTION_PX, FAMILY, LABEL_PX, PANEL_MARGIN, X_LABEL_AREA, Y_LABEL_AREA,
-};
-use super::error::PlotError;
+use super::chart::{axes, legend, min_max, padded, Curve};
+use super::error::{check_finite, PlotError};
 use super::render::{render, DrawError, Figure};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -40,14 +38,7 @@ pub fn plot_cot(
                 });
             }
         }
-        if !p.twr.is_finite() {
-            return Err(PlotError::NonFinite {
-                path: path.to_owned(),
-                field: "twr",
-                index: None,
-                value: p.twr,
-            });
-        }
+        check_finite(path, None, &[("twr", p.twr)])?;
     }
     if points.is_empty() {
         return Err(PlotError::NoSamples {
@@ -76,15 +67,11 @@ impl Figure for CotFigure<'_> {
             self.points.iter().map(|p| (p.twr, p.fly.cot())),
         );
         let xs = padded(self.points.iter().map(|p| p.twr), 0.03);
-        let all: Vec<f64> = [&hop, &fly]
-            .iter()
-            .flat_map(|c| c.segments.iter().flatten().map(|p| p.1))
-            .collect();
-        let (lo, hi) = all
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                (a.min(v), b.max(v))
-            });
+        let (lo, hi) = min_max(
+            [&hop, &fly]
+                .iter()
+                .flat_map(|c| c.segments.iter().flatten().map(|p| p.1)),
+        );
         let (lo, hi) = if lo.is_finite() {
             (lo / 1.6, hi * 2.5)
         } else {
@@ -94,22 +81,16 @@ impl Figure for CotFigure<'_> {
             "Cost of transport: {} m/s for {} s at {} m, hopping (F_min = 0) vs flying",
             r.v_d, r.duration, r.h_d
         );
-        let mut chart = ChartBuilder::on(root)
-            .caption(caption, (FAMILY, CAPTION_PX))
-            .margin(PANEL_MARGIN)
-            .x_label_area_size(X_LABEL_AREA)
-            .y_label_area_size(Y_LABEL_AREA)
-            .build_cartesian_2d(xs.clone(), (lo..hi).log_scale())?;
-        chart
-            .configure_mesh()
-            .light_line_style(WHITE.mix(0.0))
-            .x_desc("thrust-to-weight ratio TWR = F_max/(m g)")
-            .y_desc("COT = ∫|F| dt / (L m g)")
-            .x_label_formatter(&|v| format!("{v:.1}"))
-            .y_label_formatter(&|v| format!("{v:.2}"))
-            .label_style((FAMILY, LABEL_PX))
-            .axis_desc_style((FAMILY, LABEL_PX))
-            .draw()?;
+        let mut chart = axes(
+            root,
+            &caption,
+            (xs.clone(), (lo..hi).log_scale()),
+            [
+                "thrust-to-weight ratio TWR = F_max/(m g)",
+                "COT = ∫|F| dt / (L m g)",
+            ],
+            [&|v| format!("{v:.1}"), &|v| format!("{v:.2}")],
+        )?;
         // Shade each TWR where flying is infeasible, half a step either side.
         let twrs: Vec<f64> = self.points.iter().map(|p| p.twr).collect();
         let half = |i: usize| {
@@ -146,24 +127,8 @@ impl Figure for CotFigure<'_> {
                 }
             }
         }
-        for (curve, colour) in [(&hop, HOP_COLOR), (&fly, FLY_COLOR)] {
-            for (j, seg) in curve.segments.iter().enumerate() {
-                let series = chart
-                    .draw_series(LineSeries::new(seg.iter().copied(), colour.stroke_width(2)))?;
-                if j == 0 {
-                    series.label(curve.label.as_str()).legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                    });
-                }
-                chart.draw_series(seg.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
-            }
-        }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((FAMILY, LABEL_PX))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
+        hop.draw(&mut chart, HOP_COLOR)?;
+        fly.draw(&mut chart, FLY_COLOR)?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight)
     }
 }

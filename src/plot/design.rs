@@ -2,11 +2,8 @@
 //! vertical hop needs against the stiffness, one curve per mass, and the
 //! TWR against the apex height, one curve per stiffness.
 
-use super::chart::{
-    legend, padded, Curve, CAPTION_PX, FAMILY, LABEL_PX, PANEL_MARGIN, TITLE_PX, X_LABEL_AREA,
-    Y_LABEL_AREA,
-};
-use super::error::PlotError;
+use super::chart::{axes, legend, padded, titled, Curve, TickFormat};
+use super::error::{check_finite, PlotError};
 use super::render::{render, DrawError, Figure};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -44,16 +41,7 @@ pub fn plot_design(
 ) -> Result<(), PlotError> {
     for p in points {
         if let Ok((need, _)) = &p.outcome {
-            for (field, value) in [("f_hi", need.f_hi), ("twr", need.twr)] {
-                if !value.is_finite() {
-                    return Err(PlotError::NonFinite {
-                        path: path.to_owned(),
-                        field,
-                        index: None,
-                        value,
-                    });
-                }
-            }
+            check_finite(path, None, &[("f_hi", need.f_hi), ("twr", need.twr)])?;
         }
     }
     render(
@@ -82,110 +70,68 @@ impl DesignFigure<'_> {
                 .and_then(|p| p.outcome.as_ref().ok())
                 .map(|(need, _)| if twr { need.twr } else { need.f_hi })
         };
+        // One curve over the abscissae `xs`, its value at x from `y`.
+        let curve = |label: String, xs: &[f64], y: &dyn Fn(f64) -> Option<f64>| {
+            Curve::new(label, xs.iter().map(|&x| (x, y(x))))
+        };
         let s = self.spec;
-        let a = s
-            .masses
-            .iter()
-            .map(|&m| {
-                Curve::new(
-                    format!("m = {m} kg"),
-                    s.stiffness
-                        .iter()
-                        .map(|&k| (k, value(Panel::A, k, m, s.height_a, false))),
-                )
-            })
-            .collect();
-        let b = s
-            .stiffness
-            .iter()
-            .map(|&k| {
-                Curve::new(
-                    format!("k = {k} N/m"),
-                    s.heights
-                        .iter()
-                        .map(|&h| (h, value(Panel::B, k, s.mass_b, h, true))),
-                )
-            })
-            .collect();
-        (a, b)
+        let a = s.masses.iter().map(|&m| {
+            let f_hi = |k| value(Panel::A, k, m, s.height_a, false);
+            curve(format!("m = {m} kg"), &s.stiffness, &f_hi)
+        });
+        let b = s.stiffness.iter().map(|&k| {
+            let twr = |h| value(Panel::B, k, s.mass_b, h, true);
+            curve(format!("k = {k} N/m"), &s.heights, &twr)
+        });
+        (a.collect(), b.collect())
     }
 }
 
 impl Figure for DesignFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError<DB>> {
-        root.fill(&WHITE)?;
         let h = self.hopper;
         let title = format!(
             "Vertical hopping, bang-bang thrust: d = {} N·s/m, l0 = {} m, F_lo = {} N",
             h.d, h.l0, h.f_lo
         );
-        let root = root.titled(&title, (FAMILY, TITLE_PX))?;
+        let root = titled(root, &title)?;
         let areas = root.split_evenly((1, 2));
         let (a, b) = self.curves();
         let s = self.spec;
         design_panel(
             &areas[0],
             &format!("(a) F_hi for a periodic {} m apex", s.height_a),
-            "stiffness k (N/m)",
-            "F_hi (N)",
+            ["stiffness k (N/m)", "F_hi (N)"],
             &a,
-            &|v| format!("{v:.0}"),
-            &|v| format!("{v:.1}"),
+            [&|v| format!("{v:.0}"), &|v| format!("{v:.1}")],
         )?;
         design_panel(
             &areas[1],
             &format!("(b) TWR needed, m = {} kg", s.mass_b),
-            "apex height h (m)",
-            "TWR = F_hi/(m g)",
+            ["apex height h (m)", "TWR = F_hi/(m g)"],
             &b,
-            &|v| format!("{v:.2}"),
-            &|v| format!("{v:.2}"),
+            [&|v| format!("{v:.2}"), &|v| format!("{v:.2}")],
         )
     }
 }
 
+/// One panel: `curves` over axes described by `desc` (x, y) with ticks
+/// labelled by `formats`, each curve in the next of [`CURVE_COLORS`].
 fn design_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     caption: &str,
-    x_desc: &str,
-    y_desc: &str,
+    desc: [&str; 2],
     curves: &[Curve],
-    x_format: &dyn Fn(&f64) -> String,
-    y_format: &dyn Fn(&f64) -> String,
+    formats: [TickFormat; 2],
 ) -> Result<(), DrawError<DB>> {
     let all = || curves.iter().flat_map(|c| c.segments.iter().flatten());
     let xs = padded(all().map(|p| p.0), 0.04);
     // Headroom above the curves for the legend.
     let ys = padded(all().map(|p| p.1), 0.08);
     let ys = ys.start..(ys.end + 0.3 * (ys.end - ys.start));
-    let mut chart = ChartBuilder::on(area)
-        .caption(caption, (FAMILY, CAPTION_PX))
-        .margin(PANEL_MARGIN)
-        .x_label_area_size(X_LABEL_AREA)
-        .y_label_area_size(Y_LABEL_AREA)
-        .build_cartesian_2d(xs, ys)?;
-    chart
-        .configure_mesh()
-        .light_line_style(WHITE.mix(0.0))
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .x_label_formatter(x_format)
-        .y_label_formatter(y_format)
-        .label_style((FAMILY, LABEL_PX))
-        .axis_desc_style((FAMILY, LABEL_PX))
-        .draw()?;
+    let mut chart = axes(area, caption, (xs, ys), desc, formats)?;
     for (i, curve) in curves.iter().enumerate() {
-        let colour = CURVE_COLORS[i % CURVE_COLORS.len()];
-        for (j, seg) in curve.segments.iter().enumerate() {
-            let series =
-                chart.draw_series(LineSeries::new(seg.iter().copied(), colour.stroke_width(2)))?;
-            if j == 0 {
-                series.label(curve.label.as_str()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                });
-            }
-            chart.draw_series(seg.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
-        }
+        curve.draw(&mut chart, CURVE_COLORS[i % CURVE_COLORS.len()])?;
     }
     legend(&mut chart, SeriesLabelPosition::UpperRight)
 }

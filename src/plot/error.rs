@@ -1,6 +1,6 @@
 //! [`PlotError`]: why a figure could not be made.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Why a figure could not be made. Every variant names the output path.
 #[derive(Debug, thiserror::Error)]
@@ -49,4 +49,22 @@ pub enum PlotError {
         index: Option<usize>,
         value: f64,
     },
+}
+
+/// [`PlotError::NonFinite`] for the first of `fields` (name, value) that is
+/// NaN or infinite; `index` is the sample they belong to, if any.
+pub(super) fn check_finite(
+    path: &Path,
+    index: Option<usize>,
+    fields: &[(&'static str, f64)],
+) -> Result<(), PlotError> {
+    match fields.iter().find(|(_, v)| !v.is_finite()) {
+        Some(&(field, value)) => Err(PlotError::NonFinite {
+            path: path.to_owned(),
+            field,
+            index,
+            value,
+        }),
+        None => Ok(()),
+    }
 }

@@ -3,11 +3,10 @@
 //! ground force over one apex-to-apex step.
 
 use super::chart::{
-    chart_with, labelled_line, legend, nonempty, padded, thrust_limits, Chart, CAPTION_PX, FAMILY,
-    FX_COLOR, FZ_COLOR, LABEL_PX, LIMIT_COLOR, PANEL_MARGIN, PATH_COLOR, THETA_COLOR, THRUST_COLOR,
-    TITLE_PX, X_LABEL_AREA, Y_LABEL_AREA,
+    axes, labelled_line, legend, marked_line, nonempty, padded, swatch, titled, Chart, TimeAxis,
+    LIMIT_COLOR, PANEL_MARGIN, PATH_COLOR, THETA_COLOR, X_LABEL_AREA, Y_LABEL_AREA,
 };
-use super::error::PlotError;
+use super::error::{check_finite, PlotError};
 use super::render::{render, DrawError, Figure};
 use crate::model::map::StepReport;
 use crate::model::trajectory::Sample;
@@ -44,48 +43,36 @@ pub fn plot_orbit(
             path: path.to_owned(),
         });
     }
-    let non_finite = |field, index, value: f64| {
-        (!value.is_finite()).then(|| PlotError::NonFinite {
-            path: path.to_owned(),
-            field,
-            index,
-            value,
-        })
-    };
-    let scalars = [
-        ("t_descent", report.t_descent),
-        ("t_stance", report.t_stance),
-        ("t_ascent", report.t_ascent),
-        ("theta_td", report.theta_td),
-        ("theta_lo", report.theta_lo),
-        ("foot_x", report.foot_x),
-        ("s_lo", report.s_lo),
-        ("f_min", params.f_min),
-        ("f_max", params.f_max),
-        ("l0", params.l0),
-    ];
-    if let Some(e) = scalars
-        .iter()
-        .find_map(|&(field, v)| non_finite(field, None, v))
-    {
-        return Err(e);
-    }
+    check_finite(
+        path,
+        None,
+        &[
+            ("t_descent", report.t_descent),
+            ("t_stance", report.t_stance),
+            ("t_ascent", report.t_ascent),
+            ("theta_td", report.theta_td),
+            ("theta_lo", report.theta_lo),
+            ("foot_x", report.foot_x),
+            ("s_lo", report.s_lo),
+            ("f_min", params.f_min),
+            ("f_max", params.f_max),
+            ("l0", params.l0),
+        ],
+    )?;
     for (i, s) in samples.iter().enumerate() {
-        let fields = [
-            ("t", s.t),
-            ("x", s.x),
-            ("z", s.z),
-            ("theta", s.theta),
-            ("thrust", s.thrust),
-            ("ground_force[0]", s.ground_force[0]),
-            ("ground_force[1]", s.ground_force[1]),
-        ];
-        if let Some(e) = fields
-            .iter()
-            .find_map(|&(field, v)| non_finite(field, Some(i), v))
-        {
-            return Err(e);
-        }
+        check_finite(
+            path,
+            Some(i),
+            &[
+                ("t", s.t),
+                ("x", s.x),
+                ("z", s.z),
+                ("theta", s.theta),
+                ("thrust", s.thrust),
+                ("ground_force[0]", s.ground_force[0]),
+                ("ground_force[1]", s.ground_force[1]),
+            ],
+        )?;
     }
     let figure = OrbitFigure {
         report,
@@ -103,65 +90,49 @@ struct OrbitFigure<'a> {
 
 impl Figure for OrbitFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError<DB>> {
-        root.fill(&WHITE)?;
         let r = self.report;
         let title = format!(
             "One hop: apex to apex, u = {:.2} deg, foot at x = {:.3} m",
             r.theta_td.to_degrees(),
             r.foot_x
         );
-        let root = root.titled(&title, (FAMILY, TITLE_PX))?;
+        let root = titled(root, &title)?;
         let areas = root.split_evenly((2, 2));
         self.draw_path(&areas[0])?;
         let t_td = r.t_descent;
         let t_lo = r.t_descent + r.t_stance;
         let t_end =
             (r.t_descent + r.t_stance + r.t_ascent).max(self.samples.last().map_or(0.0, |s| s.t));
-        let times = 0.0..nonempty(0.0, t_end).end;
+        let time = TimeAxis {
+            desc: "time from apex (s)",
+            range: 0.0..nonempty(0.0, t_end).end,
+        };
         let s = self.samples;
+        let marks = |chart: &mut Chart<'_, DB>, y: &Range<f64>| phase_marks(chart, t_td, t_lo, y);
 
         // (b) leg angle.
         let theta: Vec<(f64, f64)> = s.iter().map(|s| (s.t, s.theta.to_degrees())).collect();
         let yr = padded(theta.iter().map(|p| p.1), 0.08);
-        let mut chart = time_chart(&areas[1], "(b) leg angle", "theta (deg)", &times, &yr)?;
-        phase_marks(&mut chart, t_td, t_lo, &yr)?;
+        let mut chart = time.chart(&areas[1], "(b) leg angle", "theta (deg)", &yr)?;
+        marks(&mut chart, &yr)?;
         labelled_line(&mut chart, theta, THETA_COLOR, 2, "leg angle theta")?;
         legend(&mut chart, SeriesLabelPosition::LowerRight)?;
 
         // (c) thrust with its limits.
-        let (f_min, f_max) = (self.params.f_min, self.params.f_max);
-        let thrust: Vec<(f64, f64)> = s.iter().map(|s| (s.t, s.thrust)).collect();
-        let yr = padded(thrust.iter().map(|p| p.1).chain([f_min, f_max, 0.0]), 0.08);
-        let mut chart = time_chart(&areas[2], "(c) thrust", "thrust (N)", &times, &yr)?;
-        phase_marks(&mut chart, t_td, t_lo, &yr)?;
-        thrust_limits(&mut chart, &times, f_min, f_max)?;
-        labelled_line(&mut chart, thrust, THRUST_COLOR, 2, "thrust F_t")?;
-        legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+        let thrust = s.iter().map(|s| (s.t, s.thrust)).collect();
+        let limits = (self.params.f_min, self.params.f_max);
+        time.thrust(&areas[2], "(c) thrust", thrust, "thrust F_t", limits, marks)?;
 
         // (d) ground force.
-        let fz: Vec<(f64, f64)> = s.iter().map(|s| (s.t, s.ground_force[1])).collect();
-        let fx: Vec<(f64, f64)> = s.iter().map(|s| (s.t, s.ground_force[0])).collect();
-        let yr = padded(fz.iter().chain(&fx).map(|p| p.1).chain([0.0]), 0.08);
-        let mut chart = time_chart(&areas[3], "(d) ground force", "force (N)", &times, &yr)?;
-        phase_marks(&mut chart, t_td, t_lo, &yr)?;
-        labelled_line(&mut chart, fz, FZ_COLOR, 2, "vertical F_z")?;
-        labelled_line(&mut chart, fx, FX_COLOR, 2, "horizontal F_x")?;
-        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-        Ok(())
+        let fz = s.iter().map(|s| (s.t, s.ground_force[1])).collect();
+        let fx = s.iter().map(|s| (s.t, s.ground_force[0])).collect();
+        time.ground_force(&areas[3], "(d) ground force", [fz, fx], marks)
     }
 }
 
-fn time_chart<'a, DB: DrawingBackend>(
-    area: &'a DrawingArea<DB, Shift>,
-    caption: &str,
-    y_desc: &str,
-    times: &Range<f64>,
-    y: &Range<f64>,
-) -> Result<Chart<'a, DB>, DrawError<DB>> {
-    chart_with(area, caption, "time from apex (s)", y_desc, times, y)
-}
-
-fn phase_marks<'a, DB: DrawingBackend + 'a>(
+/// Vertical lines at touchdown `t_td` and liftoff `t_lo` (s) across `y`,
+/// labelled.
+fn phase_marks<'a, DB: DrawingBackend>(
     chart: &mut Chart<'a, DB>,
     t_td: f64,
     t_lo: f64,
@@ -173,17 +144,15 @@ fn phase_marks<'a, DB: DrawingBackend + 'a>(
         (t_td, "touchdown ", HPos::Right),
         (t_lo, " liftoff", HPos::Left),
     ] {
-        chart.draw_series(std::iter::once(PathElement::new(
-            vec![(t, y.start), (t, y.end)],
+        marked_line(
+            chart,
+            [(t, y.start), (t, y.end)],
             PHASE_COLOR.stroke_width(2),
-        )))?;
-        chart.draw_series(std::iter::once(Text::new(
-            name,
+            name.to_string(),
             (t, y.end),
-            TextStyle::from((FAMILY, LABEL_PX).into_font())
-                .color(&LIMIT_COLOR)
-                .pos(Pos::new(h, VPos::Top)),
-        )))?;
+            LIMIT_COLOR,
+            Pos::new(h, VPos::Top),
+        )?;
     }
     Ok(())
 }
@@ -228,29 +197,20 @@ impl OrbitFigure<'_> {
         let xs = (xc - 0.5 * scale * pw)..(xc + 0.5 * scale * pw);
         let zs = zs.start..(zs.start + scale * ph);
 
-        let mut chart = ChartBuilder::on(area)
-            .caption("(a) path of the mass, x-z plane", (FAMILY, CAPTION_PX))
-            .margin(PANEL_MARGIN)
-            .x_label_area_size(X_LABEL_AREA)
-            .y_label_area_size(Y_LABEL_AREA)
-            .build_cartesian_2d(xs.clone(), zs)?;
-        chart
-            .configure_mesh()
-            .light_line_style(WHITE.mix(0.0))
-            .x_desc("x from apex (m)")
-            .y_desc("z (m)")
-            .x_label_formatter(&|v| format!("{v:.2}"))
-            .y_label_formatter(&|v| format!("{v:.2}"))
-            .label_style((FAMILY, LABEL_PX))
-            .axis_desc_style((FAMILY, LABEL_PX))
-            .draw()?;
+        let mut chart = axes(
+            area,
+            "(a) path of the mass, x-z plane",
+            (xs.clone(), zs),
+            ["x from apex (m)", "z (m)"],
+            [&|v| format!("{v:.2}"), &|v| format!("{v:.2}")],
+        )?;
         chart
             .draw_series(std::iter::once(PathElement::new(
                 vec![(xs.start, 0.0), (xs.end, 0.0)],
                 BLACK.stroke_width(2),
             )))?
             .label("ground")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+            .legend(swatch(BLACK));
         let foot = (r.foot_x, 0.0);
         for (end, colour, name) in [
             (td, TD_COLOR, "leg at touchdown"),
@@ -262,16 +222,11 @@ impl OrbitFigure<'_> {
                     Circle::new(end, 6, colour.filled()).into_dyn(),
                 ])?
                 .label(name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+                .legend(swatch(colour));
         }
         chart.draw_series(std::iter::once(Circle::new(foot, 4, BLACK.filled())))?;
-        chart
-            .draw_series(LineSeries::new(
-                self.samples.iter().map(|s| (s.x, s.z)),
-                PATH_COLOR.stroke_width(2),
-            ))?
-            .label("mass")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PATH_COLOR));
+        let mass = self.samples.iter().map(|s| (s.x, s.z)).collect();
+        labelled_line(&mut chart, mass, PATH_COLOR, 2, "mass")?;
         legend(&mut chart, SeriesLabelPosition::LowerLeft)
     }
 }

@@ -3,12 +3,13 @@
 //! with pushes shaded and steps marked.
 
 use super::chart::{
-    chart_with, labelled_line, legend, nonempty, padded, thrust_limits, Chart, FAMILY, FX_COLOR,
-    FZ_COLOR, LABEL_PX, LIMIT_COLOR, PATH_COLOR, THETA_COLOR, THRUST_COLOR, TITLE_PX,
+    axes, labelled_line, legend, marked_line, nonempty, padded, titled, Chart, TimeAxis,
+    LIMIT_COLOR, PATH_COLOR, THETA_COLOR,
 };
-use super::error::PlotError;
+use super::error::{check_finite, PlotError};
 use super::render::{render, DrawError, Figure};
 use crate::params::Params;
+use crate::sim::ApexRecord;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -55,14 +56,7 @@ pub fn plot_sim(
             ("theta_y", p.leg[1]),
             ("ground_fz", p.ground_force[2]),
         ];
-        if let Some(&(field, value)) = values.iter().find(|(_, v)| !v.is_finite()) {
-            return Err(PlotError::NonFinite {
-                path: path.to_owned(),
-                field,
-                index: Some(i),
-                value,
-            });
-        }
+        check_finite(path, Some(i), &values)?;
     }
     let figure = SimFigure {
         result,
@@ -88,7 +82,7 @@ impl SimFigure<'_> {
     }
 
     /// Shaded pushes and step crossings, over the y range `y`.
-    fn marks<'a, DB: DrawingBackend + 'a>(
+    fn marks<'a, DB: DrawingBackend>(
         &self,
         chart: &mut Chart<'a, DB>,
         y: &Range<f64>,
@@ -100,17 +94,15 @@ impl SimFigure<'_> {
             )))?;
         }
         for (t, rise) in self.step_times() {
-            chart.draw_series(std::iter::once(PathElement::new(
-                vec![(t, y.start), (t, y.end)],
+            marked_line(
+                chart,
+                [(t, y.start), (t, y.end)],
                 STEP_COLOR.stroke_width(1),
-            )))?;
-            chart.draw_series(std::iter::once(Text::new(
                 format!(" step {rise:+.2} m"),
                 (t, y.end),
-                TextStyle::from((FAMILY, LABEL_PX).into_font())
-                    .color(&STEP_COLOR)
-                    .pos(Pos::new(HPos::Left, VPos::Top)),
-            )))?;
+                STEP_COLOR,
+                Pos::new(HPos::Left, VPos::Top),
+            )?;
         }
         Ok(())
     }
@@ -136,7 +128,6 @@ impl SimFigure<'_> {
 
 impl Figure for SimFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError<DB>> {
-        root.fill(&WHITE)?;
         let r = self.result;
         let s = &r.samples;
         let title = match &r.failure {
@@ -148,15 +139,18 @@ impl Figure for SimFigure<'_> {
             ),
             Some(why) => format!("Closed loop: FELL at {:.2} s ({why})", r.t_end),
         };
-        let root = root.titled(&title, (FAMILY, TITLE_PX))?;
+        let root = titled(root, &title)?;
         let areas = root.split_evenly((3, 2));
         let t_end = s.last().map_or(1.0, |x| x.plant.t);
-        let times = nonempty(0.0, t_end);
+        let time = TimeAxis {
+            desc: "time (s)",
+            range: nonempty(0.0, t_end),
+        };
         let lateral = self.lateral();
         let line = |f: &dyn Fn(&crate::sim::Sample) -> f64| -> Vec<(f64, f64)> {
             s.iter().map(|x| (x.plant.t, f(x))).collect()
         };
-        let time = "time (s)";
+        let marks = |chart: &mut Chart<'_, DB>, y: &Range<f64>| self.marks(chart, y);
 
         // (a) leg angle.
         let cmd = line(&|x| x.command.leg[0].to_degrees());
@@ -167,8 +161,8 @@ impl Figure for SimFigure<'_> {
             all.extend(lat.iter().map(|p| p.1));
         }
         let yr = padded(all, 0.08);
-        let mut chart = chart_with(&areas[0], "(a) leg angle", time, "theta (deg)", &times, &yr)?;
-        self.marks(&mut chart, &yr)?;
+        let mut chart = time.chart(&areas[0], "(a) leg angle", "theta (deg)", &yr)?;
+        marks(&mut chart, &yr)?;
         labelled_line(&mut chart, cmd, LIMIT_COLOR, 1, "commanded theta_x")?;
         labelled_line(&mut chart, real, THETA_COLOR, 2, "leg theta_x")?;
         if lateral {
@@ -177,14 +171,10 @@ impl Figure for SimFigure<'_> {
         legend(&mut chart, SeriesLabelPosition::LowerRight)?;
 
         // (b) thrust with its limits.
-        let (f_min, f_max) = (self.params.f_min, self.params.f_max);
         let thrust = line(&|x| x.command.thrust);
-        let yr = padded(thrust.iter().map(|p| p.1).chain([f_min, f_max, 0.0]), 0.08);
-        let mut chart = chart_with(&areas[1], "(b) thrust", time, "thrust (N)", &times, &yr)?;
-        self.marks(&mut chart, &yr)?;
-        thrust_limits(&mut chart, &times, f_min, f_max)?;
-        labelled_line(&mut chart, thrust, THRUST_COLOR, 2, "thrust command F_t")?;
-        legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+        let limits = (self.params.f_min, self.params.f_max);
+        let label = "thrust command F_t";
+        time.thrust(&areas[1], "(b) thrust", thrust, label, limits, marks)?;
 
         // (c) velocity: continuous, apex values marked, target.
         let vx = line(&|x| x.plant.velocity[0]);
@@ -196,30 +186,22 @@ impl Figure for SimFigure<'_> {
             all.extend(vy.iter().chain(&ty).map(|p| p.1));
         }
         let yr = padded(all, 0.08);
-        let mut chart = chart_with(
-            &areas[2],
-            "(c) velocity",
-            time,
-            "velocity (m/s)",
-            &times,
-            &yr,
-        )?;
-        self.marks(&mut chart, &yr)?;
+        let mut chart = time.chart(&areas[2], "(c) velocity", "velocity (m/s)", &yr)?;
+        marks(&mut chart, &yr)?;
         labelled_line(&mut chart, tx, TARGET_COLOR, 1, "target")?;
+        // A dot at each apex for the velocity `v` of it (m/s).
+        let apexes = |chart: &mut Chart<'_, DB>, v: fn(&ApexRecord) -> f64, colour: RGBColor| {
+            let dots = r.apexes.iter().map(|a| (a.t, v(a)));
+            chart
+                .draw_series(dots.map(|p| Circle::new(p, 4, colour.filled())))
+                .map(|_| ())
+        };
         labelled_line(&mut chart, vx, PATH_COLOR, 2, "xd")?;
-        chart.draw_series(
-            r.apexes
-                .iter()
-                .map(|a| Circle::new((a.t, a.vx), 4, PATH_COLOR.filled())),
-        )?;
+        apexes(&mut chart, |a| a.vx, PATH_COLOR)?;
         if lateral {
             chart.draw_series(LineSeries::new(ty, TARGET_COLOR.stroke_width(1)))?;
             labelled_line(&mut chart, vy, LATERAL_COLOR, 2, "yd")?;
-            chart.draw_series(
-                r.apexes
-                    .iter()
-                    .map(|a| Circle::new((a.t, a.vy), 4, LATERAL_COLOR.filled())),
-            )?;
+            apexes(&mut chart, |a| a.vy, LATERAL_COLOR)?;
         }
         legend(&mut chart, SeriesLabelPosition::LowerRight)?;
 
@@ -228,15 +210,11 @@ impl Figure for SimFigure<'_> {
         let ground = line(&|x| x.plant.ground);
         let h_d = self.scenario.target.h_d;
         let yr = padded(z.iter().chain(&ground).map(|p| p.1).chain([h_d]), 0.05);
-        let mut chart = chart_with(&areas[3], "(d) height", time, "z (m)", &times, &yr)?;
-        self.marks(&mut chart, &yr)?;
-        chart
-            .draw_series(LineSeries::new(
-                vec![(times.start, h_d), (times.end, h_d)],
-                TARGET_COLOR.stroke_width(1),
-            ))?
-            .label("target apex h_d")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], TARGET_COLOR));
+        let mut chart = time.chart(&areas[3], "(d) height", "z (m)", &yr)?;
+        marks(&mut chart, &yr)?;
+        let (t0, t1) = (time.range.start, time.range.end);
+        let target = vec![(t0, h_d), (t1, h_d)];
+        labelled_line(&mut chart, target, TARGET_COLOR, 1, "target apex h_d")?;
         labelled_line(&mut chart, ground, STEP_COLOR, 2, "ground under the mass")?;
         labelled_line(&mut chart, z, PATH_COLOR, 2, "z")?;
         legend(&mut chart, SeriesLabelPosition::LowerRight)?;
@@ -244,19 +222,7 @@ impl Figure for SimFigure<'_> {
         // (e) ground force.
         let fz = line(&|x| x.plant.ground_force[2]);
         let fx = line(&|x| x.plant.ground_force[0]);
-        let yr = padded(fz.iter().chain(&fx).map(|p| p.1).chain([0.0]), 0.08);
-        let mut chart = chart_with(
-            &areas[4],
-            "(e) ground force",
-            time,
-            "force (N)",
-            &times,
-            &yr,
-        )?;
-        self.marks(&mut chart, &yr)?;
-        labelled_line(&mut chart, fz, FZ_COLOR, 2, "vertical F_z")?;
-        labelled_line(&mut chart, fx, FX_COLOR, 2, "horizontal F_x")?;
-        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        time.ground_force(&areas[4], "(e) ground force", [fz, fx], marks)?;
 
         // (f) path over the ground.
         let path: Vec<(f64, f64)> = s
@@ -272,7 +238,13 @@ impl Figure for SimFigure<'_> {
         }
         profile.push((xr.end, self.scenario.ground.level(xr.end)));
         let yr = padded(path.iter().chain(&profile).map(|p| p.1), 0.05);
-        let mut chart = chart_with(&areas[5], "(f) path", "x (m)", "z (m)", &xr, &yr)?;
+        let mut chart = axes(
+            &areas[5],
+            "(f) path",
+            (xr, yr),
+            ["x (m)", "z (m)"],
+            [&|v| format!("{v:.2}"), &|v| format!("{v:.1}")],
+        )?;
         labelled_line(&mut chart, profile, STEP_COLOR, 2, "ground")?;
         labelled_line(&mut chart, path, PATH_COLOR, 2, "mass")?;
         legend(&mut chart, SeriesLabelPosition::LowerRight)?;

@@ -1,7 +1,7 @@
 //! The gain table as three heatmaps over `(v_d, h_d)`: `u*`, `K` and `A`,
 //! each with its colour bar.
 
-use super::chart::{nonempty, CAPTION_PX, FAMILY, LABEL_PX, TITLE_PX};
+use super::chart::{min_max, nonempty, titled, CAPTION_PX, FAMILY, LABEL_PX};
 use super::error::PlotError;
 use super::render::{render, DrawError, Figure};
 use crate::table::load::GainTable;
@@ -40,14 +40,13 @@ struct Panel {
 impl Figure for TableFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError<DB>> {
         let t = self.table;
-        root.fill(&WHITE)?;
         let failed = t.converged().iter().filter(|&&c| !c).count();
         let mut title = format!("Gain table: {} heights x {} velocities", t.nh(), t.nv());
         if failed > 0 {
             let s = if failed == 1 { "" } else { "s" };
             title += &format!(", {failed} failed cell{s} (grey, crossed)");
         }
-        let root = root.titled(&title, (FAMILY, TITLE_PX))?;
+        let root = titled(root, &title)?;
         let panels = [
             Panel {
                 title: "u* (deg)",
@@ -135,12 +134,11 @@ fn draw_heatmap<DB: DrawingBackend>(
     let (w, _) = area.dim_in_pixel();
     let (heat, bar) = area.split_horizontally(w.saturating_sub(120));
     let ok = |idx: usize| t.converged()[idx] && panel.values[idx].is_finite();
-    let (lo, hi) = (0..panel.values.len())
-        .filter(|&i| ok(i))
-        .map(|i| panel.values[i])
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
+    let (lo, hi) = min_max(
+        (0..panel.values.len())
+            .filter(|&i| ok(i))
+            .map(|i| panel.values[i]),
+    );
     let any = lo <= hi;
     let range = nonempty(lo, hi);
 
