@@ -1,15 +1,12 @@
-//! The integrator and the map allocate nothing: a counting global
-//! allocator watches map evaluations after a warm-up. It counts per thread,
-//! so the test harness's own threads do not interfere.
+//! The integrator and the map allocate nothing: the counting global
+//! allocator (`crate::counting`) watches map evaluations after a warm-up. It
+//! counts per thread, so the harness's and the other tests' threads do not
+//! interfere.
 
 use slipsearch::model::map::{Apex, PoincareMap};
 use slipsearch::params::Params;
-mod common;
 
-use common::allocations;
-
-#[global_allocator]
-static GLOBAL: common::Counting = common::Counting;
+use crate::counting::allocations;
 
 #[test]
 fn map_steps_allocate_nothing() {

@@ -2,23 +2,18 @@
 //! the CLF-QP's closed form against a brute-force minimisation, the
 //! attitude convention, the deadbeat decision, and the compiled-in table.
 
-mod common;
-
 #[allow(dead_code)]
 #[rustfmt::skip]
-#[path = "../data/gains_pogox.rs"]
+#[path = "../../data/gains_pogox.rs"]
 mod compiled;
 
-use common::allocations;
+use crate::counting::allocations;
 use slipsearch::controller::energy::EnergyShaping;
 use slipsearch::controller::{attitude, Config, Controller, Gains, Measurement, Phase, Target};
 use slipsearch::params::Params;
 use slipsearch::sim::{self, Scenario};
 use slipsearch::table::load::GainTable;
 use std::path::Path;
-
-#[global_allocator]
-static GLOBAL: common::Counting = common::Counting;
 
 fn shipped() -> GainTable {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/gains_pogox.csv");

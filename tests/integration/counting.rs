@@ -1,11 +1,13 @@
-//! Shared test helpers.
+//! A global allocator that counts allocations per thread, for the tests
+//! that check a loop allocates nothing (`alloc`, `controller`, `gaintable`).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 /// A global allocator that counts allocations per thread, so that the test
-/// harness's own threads do not count. Install it in a test binary with
-/// `#[global_allocator] static GLOBAL: common::Counting = common::Counting;`.
+/// harness's own threads and the tests running beside one do not count;
+/// otherwise it is the system allocator. `main.rs` installs it for the whole
+/// test binary.
 pub struct Counting;
 
 thread_local! {

@@ -8,13 +8,7 @@ use slipsearch::table::load::{GainTable, LookupError, TableError};
 use std::path::PathBuf;
 use std::process::Command;
 
-mod common;
-
-use common::allocations;
-
-// A counting allocator, per thread so the harness's threads do not count.
-#[global_allocator]
-static GLOBAL: common::Counting = common::Counting;
+use crate::counting::allocations;
 
 // ---------------------------------------------------------------------------
 // A synthetic table whose gains are exact bilinear functions of (h, v).

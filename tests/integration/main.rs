@@ -1,0 +1,37 @@
+//! The integration tests, as one test binary (one link, and every test of
+//! the suite run in parallel by one harness): a module per part of the
+//! crate.
+//!
+//! Nothing here changes process-wide state a test could see: no test sets an
+//! environment variable, changes the working directory or builds rayon's
+//! global pool. The one process-wide item is the global allocator below; it
+//! counts per thread, so the tests beside one do not disturb its count.
+//!
+//! `tests/no_std.rs` stays a binary of its own: it compiles
+//! `src/controller/` with `rustc` and finds the `libm` rlib beside its own
+//! executable.
+
+mod counting;
+
+mod alloc;
+mod cli;
+mod controller;
+mod cot;
+mod design;
+mod gaintable;
+mod identify;
+mod integrator;
+mod orbit;
+mod params;
+mod plot;
+mod rigid;
+mod seyfarth;
+mod sim;
+mod table;
+mod thrust_bounds;
+mod trajectory;
+
+// The allocation tests (`alloc`, `controller`, `gaintable`) read this
+// thread's count before and after their loop.
+#[global_allocator]
+static GLOBAL: counting::Counting = counting::Counting;
