@@ -5,17 +5,23 @@
 //! Run with `cargo bench --bench map`. Each figure is the median (with the
 //! 10th and 90th percentiles) of repeated timed batches after a warm-up.
 
-use slipsearch::controller::{Controller, Measurement, Phase, Target};
-use slipsearch::model::map::{Apex, PoincareMap};
+use slipsearch::controller::Controller;
+use slipsearch::model::map::PoincareMap;
 use slipsearch::params::Params;
 use slipsearch::sim::{self, Scenario};
-use slipsearch::solve::orbit::{self, Guess, OrbitRequest, SolverSettings};
+use slipsearch::solve::orbit::{self, Guess, SolverSettings};
 use slipsearch::solve::s2s;
 use slipsearch::table::batch::{self, Job, Progress, Shard};
 use slipsearch::table::grid::{Axis, Grid};
-use slipsearch::table::load::GainTable;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
+
+// The integration tests' set-ups (the nominal request, the shipped table).
+#[allow(dead_code, reason = "the benchmarks use only some of the fixtures")]
+#[path = "../tests/integration/fixtures.rs"]
+mod fixtures;
+
+use fixtures::{recorded_measurements, shipped_table, APEX, H_D, REQUEST, TARGET};
 
 /// Times `f` in batches of `batch` calls for about `budget`, after a
 /// warm-up, and prints the median, p10 and p90 time per call.
@@ -49,28 +55,26 @@ fn main() {
     let filter: Option<String> = std::env::args().skip(1).find(|a| !a.starts_with('-'));
     let run = |name: &str| filter.as_deref().is_none_or(|f| name.contains(f));
     let budget = Duration::from_secs(3);
-    let apex = Apex { z: 1.1, xd: 0.5 };
     let u = 0.036;
 
     if run("map_step") {
         let mut map = PoincareMap::new(Params::pogox());
         bench("map_step (full report)", 200, budget, || {
-            black_box(map.step(black_box(apex), u, 1.1).unwrap());
+            black_box(map.step(black_box(APEX), u, H_D).unwrap());
         });
     }
     if run("map_next_apex") {
         let mut map = PoincareMap::new(Params::pogox());
         bench("map_next_apex", 200, budget, || {
-            black_box(map.next_apex(black_box(apex), u, 1.1).unwrap());
+            black_box(map.next_apex(black_box(APEX), u, H_D).unwrap());
         });
     }
     if run("orbit_s2s") {
         let mut map = PoincareMap::new(Params::pogox());
         let settings = SolverSettings::default();
-        let request = OrbitRequest { h_d: 1.1, v_d: 0.5 };
         bench("orbit_s2s (orbit + A, B, K, J)", 10, budget, || {
             let o =
-                orbit::solve(&mut map, black_box(request), Guess::NeutralPoint, &settings).unwrap();
+                orbit::solve(&mut map, black_box(REQUEST), Guess::NeutralPoint, &settings).unwrap();
             black_box(s2s::linearize(&mut map, &o, settings.fd).unwrap());
         });
     }
@@ -78,29 +82,8 @@ fn main() {
         // One tick of the embedded controller, over the measurements of a
         // recorded 10 s run (all phases, every transition, apex look-ups).
         let params = Params::pogox();
-        let gains = GainTable::from_csv_path(std::path::Path::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/data/gains_pogox.csv"
-        )))
-        .unwrap();
-        let target = Target {
-            h_d: 1.1,
-            v_x: 0.5,
-            v_y: 0.0,
-        };
-        let mut sc = Scenario::new(10.0, target);
-        sc.record = true;
-        let rec = sim::run(&params, params.controller(), gains.gains(), &sc).unwrap();
-        let ms: Vec<Measurement> = rec
-            .samples
-            .iter()
-            .map(|s| Measurement {
-                position: s.plant.position,
-                velocity: s.plant.velocity,
-                contact: s.plant.phase == Phase::Stance,
-                target,
-            })
-            .collect();
+        let gains = shipped_table();
+        let ms = recorded_measurements(TARGET);
         let mut ctl = Controller::new(params.controller(), gains.gains(), 0.0).unwrap();
         let mut k = 0;
         bench("controller_tick", 2000, budget, || {
@@ -108,7 +91,7 @@ fn main() {
             k = (k + 1) % ms.len();
         });
         bench("sim_10s (planar, 200 Hz)", 1, budget, || {
-            let sc = Scenario::new(10.0, target);
+            let sc = Scenario::new(10.0, TARGET);
             black_box(sim::run(&params, params.controller(), gains.gains(), &sc).unwrap());
         });
     }

@@ -1,24 +1,23 @@
-//! The integrator and the map allocate nothing: the counting global
-//! allocator (`crate::counting`) watches map evaluations after a warm-up. It
-//! counts per thread, so the harness's and the other tests' threads do not
-//! interfere.
+//! The integrator and the map allocate nothing: a counting global
+//! allocator watches map evaluations after a warm-up. It counts per thread,
+//! so the test harness's own threads do not interfere.
 
-use slipsearch::model::map::{Apex, PoincareMap};
+use slipsearch::model::map::PoincareMap;
 use slipsearch::params::Params;
 
 use crate::counting::allocations;
+use crate::fixtures::{APEX, H_D};
 
 #[test]
 fn map_steps_allocate_nothing() {
     let mut map = PoincareMap::new(Params::pogox());
-    let apex = Apex { z: 1.1, xd: 0.5 };
-    map.step(apex, 0.036, 1.1).unwrap();
+    map.step(APEX, 0.036, H_D).unwrap();
     let before = allocations();
     let mut z = 0.0;
     for i in 0..20 {
         let u = 0.03 + 0.001 * i as f64;
-        z += map.step(apex, u, 1.1).unwrap().z_next;
-        z += map.next_apex(apex, u, 1.1).unwrap().z_next;
+        z += map.step(APEX, u, H_D).unwrap().z_next;
+        z += map.next_apex(APEX, u, H_D).unwrap().z_next;
     }
     let after = allocations();
     // The counter sees this thread's allocations.

@@ -10,15 +10,26 @@
 //! `{:?}` carries the same bits the binary printed.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::OnceLock;
 
 use serde_json::Value;
 use slipsearch::params::KEYS;
 
-/// The standard orbit request of these tests (MODEL.md §2 `pogox` preset).
-const ORBIT: [&str; 5] = ["orbit", "--height", "1.1", "--vel", "0.5"];
+use crate::fixtures::{command_line, shipped_table, shipped_table_path, PUSH, TARGET};
+use crate::util::{slipsearch, Scratch};
+
+/// The conservative model (no damper, no thrust, the leg held), which
+/// `orbit` refuses and `map` serves.
+const CONSERVATIVE: [&str; 8] = [
+    "--set",
+    "d=0",
+    "--set",
+    "f_min=0",
+    "--set",
+    "f_max=0",
+    "--set",
+    "swing=hold",
+];
 
 /// One finished run of the binary.
 struct Run {
@@ -56,10 +67,7 @@ impl Run {
 
 fn slip<S: AsRef<str>>(args: &[S]) -> Run {
     let args: Vec<String> = args.iter().map(|a| a.as_ref().to_owned()).collect();
-    let out = Command::new(env!("CARGO_BIN_EXE_slipsearch"))
-        .args(&args)
-        .output()
-        .expect("cannot start the slipsearch binary");
+    let out = slipsearch(&args);
     Run {
         args,
         code: out.status.code(),
@@ -99,7 +107,16 @@ fn bad_input<S: AsRef<str>>(args: &[S], needles: &[&str]) -> String {
 
 /// `orbit --height 1.1 --vel 0.5` followed by `extra`.
 fn orbit_with(extra: &[&str]) -> Vec<String> {
-    ORBIT.iter().chain(extra).map(|s| s.to_string()).collect()
+    command_line("orbit", extra)
+}
+
+/// `map --z 1.1 --vel 0.5 --u <u>` followed by `extra`.
+fn map_with(u: &str, extra: &[&str]) -> Vec<String> {
+    ["map", "--z", "1.1", "--vel", "0.5", "--u", u]
+        .iter()
+        .chain(extra)
+        .map(|s| s.to_string())
+        .collect()
 }
 
 /// `m, g, k, …, atol`, as the unknown-key message lists them.
@@ -110,46 +127,38 @@ fn valid_key_list() -> String {
         .join(", ")
 }
 
-/// A file in the temporary directory with a name no other test (or other
-/// concurrent run of this suite) uses; removed when dropped.
-struct TempFile(PathBuf);
+/// A parameter file in a scratch folder of its own (`tag` names both);
+/// removed with the folder when dropped.
+struct TempFile {
+    path: PathBuf,
+    _dir: Scratch,
+}
 
 impl TempFile {
     fn new(tag: &str, contents: &str) -> TempFile {
         let file = TempFile::path_only(tag);
-        std::fs::write(&file.0, contents).expect("cannot write a temporary file");
+        std::fs::write(&file.path, contents).expect("cannot write a temporary file");
         file
     }
 
-    /// A unique path that is not created.
+    /// A path that is not created.
     fn path_only(tag: &str) -> TempFile {
-        static COUNTER: AtomicUsize = AtomicUsize::new(0);
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let nanos = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.subsec_nanos());
-        let name = format!(
-            "slipsearch-cli-{}-{n}-{nanos}-{tag}.toml",
-            std::process::id()
-        );
-        TempFile(std::env::temp_dir().join(name))
+        let dir = Scratch::new(&format!("cli-{tag}"));
+        TempFile {
+            path: dir.join(format!("{tag}.toml")),
+            _dir: dir,
+        }
     }
 
     fn path(&self) -> &Path {
-        &self.0
+        &self.path
     }
 
     fn arg(&self) -> String {
-        self.0
+        self.path
             .to_str()
             .expect("temporary path is not UTF-8")
             .to_owned()
-    }
-}
-
-impl Drop for TempFile {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.0);
     }
 }
 
@@ -287,10 +296,7 @@ fn non_finite_map_input_is_refused() {
         bad_input(args, &[name, "finite"]);
     }
     // A non-finite angle is "not an angle".
-    bad_input(
-        &["map", "--z", "1.1", "--vel", "0.5", "--u", "nan"],
-        &["--u", "not an angle"],
-    );
+    bad_input(&map_with("nan", &[]), &["--u", "not an angle"]);
 }
 
 #[test]
@@ -387,7 +393,7 @@ fn wrong_type_set_value_is_refused() {
 #[test]
 fn map_u_that_is_not_an_angle_is_refused() {
     bad_input(
-        &["map", "--z", "1.1", "--vel", "0.5", "--u", "abc"],
+        &map_with("abc", &[]),
         &["--u `abc`", "not an angle", "2deg"],
     );
 }
@@ -395,10 +401,7 @@ fn map_u_that_is_not_an_angle_is_refused() {
 #[test]
 fn map_u_beyond_90_degrees_is_refused() {
     for u in ["100deg", "-90deg"] {
-        bad_input(
-            &["map", "--z", "1.1", "--vel", "0.5", "--u", u],
-            &["touchdown angle", "(−π/2, π/2)"],
-        );
+        bad_input(&map_with(u, &[]), &["touchdown angle", "(−π/2, π/2)"]);
     }
 }
 
@@ -421,16 +424,7 @@ fn missing_required_argument_is_a_usage_error() {
 #[test]
 fn conservative_model_orbit_is_refused_and_points_to_map() {
     bad_input(
-        &orbit_with(&[
-            "--set",
-            "d=0",
-            "--set",
-            "f_min=0",
-            "--set",
-            "f_max=0",
-            "--set",
-            "swing=hold",
-        ]),
+        &orbit_with(&CONSERVATIVE),
         &["conservative", "singular", "slipsearch map"],
     );
 }
@@ -559,9 +553,7 @@ fn orbit_mirror_symmetry() {
 
 #[test]
 fn map_json_keys_and_degree_parser() {
-    let run = ok(&[
-        "map", "--z", "1.1", "--vel", "0.5", "--u", "0.036", "--json",
-    ]);
+    let run = ok(&map_with("0.036", &["--json"]));
     let v = parse_json(&run);
     let keys = [
         "z",
@@ -601,7 +593,7 @@ fn map_json_keys_and_degree_parser() {
     let radians = 2f64.to_radians();
     let written = format!("{radians:.17e}");
     assert_eq!(written.parse::<f64>().unwrap(), radians);
-    let map = |u: &str| ok(&["map", "--z", "1.1", "--vel", "0.5", "--u", u, "--json"]);
+    let map = |u: &str| ok(&map_with(u, &["--json"]));
     let deg = map("2deg");
     let rad = map(&written);
     assert_eq!(json_f64(&deg.stdout, "u"), radians);
@@ -656,24 +648,7 @@ fn map_at_the_orbit_is_periodic() {
 #[test]
 fn conservative_model_map_conserves_energy() {
     // The one-step map serves the canonical SLIP that `orbit` refuses.
-    let run = ok(&[
-        "map",
-        "--z",
-        "1.1",
-        "--vel",
-        "0.5",
-        "--u",
-        "0.1",
-        "--set",
-        "d=0",
-        "--set",
-        "f_min=0",
-        "--set",
-        "f_max=0",
-        "--set",
-        "swing=hold",
-        "--json",
-    ]);
+    let run = ok(&map_with("0.1", &[&CONSERVATIVE[..], &["--json"]].concat()));
     let v = parse_json(&run);
     let energy = |z: f64, xd: f64| 0.5 * xd * xd + 9.81 * z;
     let before = energy(1.1, 0.5);
@@ -704,21 +679,8 @@ fn params_round_trip_through_a_file() {
         let second = ok(&["params", "--params", &file.arg()]);
         assert_eq!(first.stdout, second.stdout, "params do not round-trip");
         // The file drives the model exactly as the --set flags did.
-        let via_file = ok(&[
-            "map",
-            "--z",
-            "1.1",
-            "--vel",
-            "0.5",
-            "--u",
-            "0.05",
-            "--json",
-            "--params",
-            &file.arg(),
-        ]);
-        let mut direct_args = vec!["map", "--z", "1.1", "--vel", "0.5", "--u", "0.05", "--json"];
-        direct_args.extend_from_slice(sets);
-        let direct = ok(&direct_args);
+        let via_file = ok(&map_with("0.05", &["--json", "--params", &file.arg()]));
+        let direct = ok(&map_with("0.05", &[&["--json"][..], sets].concat()));
         assert_eq!(via_file.stdout, direct.stdout);
     }
 }
@@ -746,7 +708,7 @@ fn params_set_shows_the_override() {
 
 #[test]
 fn orbit_text_summary_agrees_with_json() {
-    let text = ok(&ORBIT);
+    let text = ok(&orbit_with(&[]));
     assert!(text.stdout.contains("converged in"), "{}", text.stdout);
     assert!(!text.stdout.contains("NOT CONVERGED"), "{}", text.stdout);
     let (json, _) = orbit_json();
@@ -777,41 +739,27 @@ fn orbit_text_summary_agrees_with_json() {
 // sim
 
 fn gains_csv() -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("data/gains_pogox.csv")
-        .display()
-        .to_string()
-}
-
-fn sim_dir(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("cli-sim")
-        .join(name);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    shipped_table_path().display().to_string()
 }
 
 /// The JSON summary has the fields and the very numbers the
 /// library's run gives for the same scenario.
 #[test]
 fn sim_json_matches_the_library_run() {
-    use slipsearch::controller::Target;
-    use slipsearch::sim::{self, Push, Scenario};
+    use slipsearch::sim::{self, Scenario};
     let table = gains_csv();
-    let run = ok(&[
+    let run = ok(&command_line(
         "sim",
-        "--table",
-        &table,
-        "--height",
-        "1.1",
-        "--vel",
-        "0.5",
-        "--duration",
-        "6",
-        "--push",
-        "10N@3s+0.1s",
-        "--json",
-    ]);
+        &[
+            "--table",
+            &table,
+            "--duration",
+            "6",
+            "--push",
+            "10N@3s+0.1s",
+            "--json",
+        ],
+    ));
     let json = parse_json(&run);
     assert_eq!(json["fell"], Value::Bool(false));
     for key in [
@@ -824,20 +772,9 @@ fn sim_json_matches_the_library_run() {
         assert!(json[key].is_number(), "{key} missing:\n{}", run.stdout);
     }
     let p = slipsearch::params::Params::pogox();
-    let mut sc = Scenario::new(
-        6.0,
-        Target {
-            h_d: 1.1,
-            v_x: 0.5,
-            v_y: 0.0,
-        },
-    );
-    sc.pushes.push(Push {
-        force: [10.0, 0.0],
-        start: 3.0,
-        duration: 0.1,
-    });
-    let t = slipsearch::table::load::GainTable::from_csv_path(Path::new(&table)).unwrap();
+    let mut sc = Scenario::new(6.0, TARGET);
+    sc.pushes.push(PUSH);
+    let t = shipped_table();
     let lib = sim::run(&p, p.controller(), t.gains(), &sc).unwrap();
     let apexes = json["apexes"].as_array().unwrap();
     assert_eq!(apexes.len(), lib.apexes.len());
@@ -866,21 +803,12 @@ fn sim_json_matches_the_library_run() {
 /// the table up to the orbit solver's tolerance.
 #[test]
 fn sim_without_a_table_solves_its_orbits() {
-    let args = [
-        "sim",
-        "--height",
-        "1.1",
-        "--vel",
-        "0.5",
-        "--duration",
-        "5",
-        "--json",
-    ];
-    let spot = parse_json(&ok(&args));
+    let args = ["--duration", "5", "--json"];
+    let spot = parse_json(&ok(&command_line("sim", &args)));
     let table = gains_csv();
     let mut with: Vec<&str> = args.to_vec();
     with.extend(["--table", &table]);
-    let tabled = parse_json(&ok(&with));
+    let tabled = parse_json(&ok(&command_line("sim", &with)));
     let (a, b) = (
         spot["apexes"].as_array().unwrap(),
         tabled["apexes"].as_array().unwrap(),
@@ -894,28 +822,26 @@ fn sim_without_a_table_solves_its_orbits() {
 
 #[test]
 fn sim_writes_the_trajectory_and_the_plot() {
-    let dir = sim_dir("out");
+    let dir = Scratch::new("cli-sim-out");
     let csv = dir.join("traj.csv");
     let svg = dir.join("traj.svg");
     let png = dir.join("traj.png");
     let args = |plot: &Path| {
-        vec![
-            "sim".to_string(),
-            "--height".into(),
-            "1.1".into(),
-            "--vel".into(),
-            "0.5".into(),
-            "--duration".into(),
-            "2".into(),
-            "--step".into(),
-            "0.05m@0.8m".into(),
-            "--push".into(),
-            "5N@1s+0.1s".into(),
-            "--out".into(),
-            csv.display().to_string(),
-            "--plot".into(),
-            plot.display().to_string(),
-        ]
+        command_line(
+            "sim",
+            &[
+                "--duration",
+                "2",
+                "--step",
+                "0.05m@0.8m",
+                "--push",
+                "5N@1s+0.1s",
+                "--out",
+                &csv.display().to_string(),
+                "--plot",
+                &plot.display().to_string(),
+            ],
+        )
     };
     ok(&args(&svg));
     let text = std::fs::read_to_string(&csv).unwrap();
@@ -957,10 +883,7 @@ fn sim_writes_the_trajectory_and_the_plot() {
 
 #[test]
 fn sim_bad_input_is_refused() {
-    let base = ["sim", "--height", "1.1", "--vel", "0.5", "--duration", "1"];
-    let with = |extra: &[&str]| -> Vec<String> {
-        base.iter().chain(extra).map(|s| s.to_string()).collect()
-    };
+    let with = |extra: &[&str]| command_line("sim", &[&["--duration", "1"][..], extra].concat());
     bad_input(
         &with(&["--push", "10N@3s"]),
         &["--push", "FORCE@START+DURATION"],
@@ -997,16 +920,7 @@ fn sim_bad_input_is_refused() {
 /// A fall prints its summary and exits 1.
 #[test]
 fn sim_fall_exits_one_with_the_reason() {
-    let run = slip(&[
-        "sim",
-        "--height",
-        "1.1",
-        "--vel",
-        "0.5",
-        "--push",
-        "100N@3s+0.3s",
-        "--json",
-    ]);
+    let run = slip(&command_line("sim", &["--push", "100N@3s+0.3s", "--json"]));
     run.assert_no_panic();
     assert_eq!(run.code, Some(1), "{}", run.describe());
     let json = parse_json(&run);
@@ -1022,20 +936,18 @@ fn sim_fall_exits_one_with_the_reason() {
 fn sim_runs_the_rigid_plant_and_reports_the_prediction_error() {
     let table = gains_csv();
     let args = |plant: &str| {
-        ok(&[
+        ok(&command_line(
             "sim",
-            "--table",
-            &table,
-            "--height",
-            "1.1",
-            "--vel",
-            "0.5",
-            "--duration",
-            "8",
-            "--plant",
-            plant,
-            "--json",
-        ])
+            &[
+                "--table",
+                &table,
+                "--duration",
+                "8",
+                "--plant",
+                plant,
+                "--json",
+            ],
+        ))
     };
     let slip = parse_json(&args("slip"));
     let rigid = parse_json(&args("rigid"));

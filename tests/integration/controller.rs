@@ -8,17 +8,11 @@
 mod compiled;
 
 use crate::counting::allocations;
+use crate::fixtures::{recorded_measurements, shipped_table, TARGET};
 use slipsearch::controller::energy::EnergyShaping;
 use slipsearch::controller::{attitude, Config, Controller, Gains, Measurement, Phase, Target};
 use slipsearch::params::Params;
-use slipsearch::sim::{self, Scenario};
-use slipsearch::table::load::GainTable;
 use std::path::Path;
-
-fn shipped() -> GainTable {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/gains_pogox.csv");
-    GainTable::from_csv_path(&path).unwrap()
-}
 
 fn compiled_gains() -> Gains<'static> {
     use compiled as g;
@@ -32,32 +26,6 @@ fn compiled_gains() -> Gains<'static> {
         g::B.as_flattened(),
     )
     .unwrap()
-}
-
-const TARGET: Target = Target {
-    h_d: 1.1,
-    v_x: 0.5,
-    v_y: 0.0,
-};
-
-/// The measurements a 10 s closed-loop run feeds its controller (without
-/// noise): every phase, every transition.
-fn recorded_measurements(target: Target) -> Vec<Measurement> {
-    let p = Params::pogox();
-    let table = shipped();
-    let mut sc = Scenario::new(10.0, target);
-    sc.record = true;
-    let run = sim::run(&p, p.controller(), table.gains(), &sc).unwrap();
-    assert!(!run.fell);
-    run.samples
-        .iter()
-        .map(|s| Measurement {
-            position: s.plant.position,
-            velocity: s.plant.velocity,
-            contact: s.plant.phase == Phase::Stance,
-            target: s.target,
-        })
-        .collect()
 }
 
 fn in_bounds(c: &Config, f: f64) -> bool {
@@ -371,7 +339,7 @@ fn attitude_points_the_body_down_axis_along_the_leg() {
 #[test]
 fn apex_decision_is_the_deadbeat_law() {
     let p = Params::pogox();
-    let table = shipped();
+    let table = shipped_table();
     let c = p.controller();
     for (xd, z_g) in [
         (0.55, 0.0),
@@ -413,7 +381,7 @@ fn apex_decision_is_the_deadbeat_law() {
 #[test]
 fn off_table_and_failed_look_ups_are_flagged() {
     let p = Params::pogox();
-    let table = shipped();
+    let table = shipped_table();
     let c = p.controller();
     let apex = |v_x: f64| Measurement {
         position: [0.0, 0.0, 1.1],
@@ -483,7 +451,7 @@ fn bad_tables_and_constants_are_refused() {
 /// compiled in gives the same commands as the one loaded at start-up.
 #[test]
 fn compiled_table_is_the_shipped_one_and_acts_alike() {
-    let table = shipped();
+    let table = shipped_table();
     let p = Params::pogox();
     let fresh = slipsearch::table::batch::solve_in_memory(
         &p,

@@ -8,7 +8,8 @@ use slipsearch::analysis::cot::{self, CotRequest, FlightController, Infeasible, 
 use slipsearch::params::Params;
 use slipsearch::sim;
 use slipsearch::table::spot::SpotTable;
-use std::process::Command;
+
+use crate::util::{slipsearch, Scratch};
 
 const PAPER: CotRequest = CotRequest::PAPER;
 
@@ -234,23 +235,11 @@ fn bad_requests_are_refused() {
 // Command line
 // ---------------------------------------------------------------------
 
-fn slip(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_slipsearch"))
-        .args(args)
-        .output()
-        .expect("cannot start the slipsearch binary")
-}
-
-fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("slipsearch-cot-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
 #[test]
 fn cli_json_plot_and_csv() {
-    let (svg, csv) = (tmp("cot.svg"), tmp("cot.csv"));
-    let out = slip(&[
+    let dir = Scratch::new("cot-cli");
+    let (svg, csv) = (dir.join("cot.svg"), dir.join("cot.csv"));
+    let out = slipsearch(&[
         "cot",
         "--twr",
         "0.9,1,1.5,2",
@@ -293,7 +282,7 @@ fn cli_json_plot_and_csv() {
         assert_eq!(cols[2].parse::<f64>().ok(), row["cot_hop"].as_f64());
         assert_eq!(cols[5].parse::<f64>().ok(), row["cot_fly"].as_f64());
     }
-    let text = slip(&["cot", "--twr", "1,2"]);
+    let text = slipsearch(&["cot", "--twr", "1,2"]);
     let text = String::from_utf8_lossy(&text.stdout);
     assert!(text.contains("flying infeasible"), "{text}");
 }
@@ -309,7 +298,7 @@ fn cli_bad_input_exits_2() {
         (vec!["cot", "--plot", "cot.pdf"], "format"),
         (vec!["cot", "--set", "m=-1"], "`m`"),
     ] {
-        let out = slip(&args);
+        let out = slipsearch(&args);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
         assert!(stderr.contains(needle), "{args:?}: {stderr}");

@@ -11,6 +11,8 @@ use slipsearch::integrate::{
 };
 use slipsearch::params::Params;
 
+use crate::util::{slipsearch, Scratch};
+
 /// Agreement asked of the closed form against the integration (m, s): the
 /// issue's 1e-8.
 const AGREE: f64 = 1e-8;
@@ -608,10 +610,7 @@ fn infeasible_hops_are_typed_errors() {
 
 /// Runs the binary: exit code, stdout, stderr; never a panic.
 fn run(args: &[&str]) -> (Option<i32>, String, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_slipsearch"))
-        .args(args)
-        .output()
-        .expect("cannot start the slipsearch binary");
+    let out = slipsearch(args);
     let stderr = String::from_utf8(out.stderr).unwrap();
     assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     assert_ne!(out.status.code(), Some(101), "{args:?}: {stderr}");
@@ -655,8 +654,7 @@ fn cli_thrust_json_is_the_periodic_thrust() {
 
 #[test]
 fn cli_sweep_writes_the_csv_and_the_plot() {
-    let dir = std::env::temp_dir().join(format!("slipsearch-design-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = Scratch::new("design-cli-sweep");
     let csv = dir.join("design.csv");
     let svg = dir.join("design.svg");
     let (code, stdout, stderr) = run(&[
@@ -698,7 +696,6 @@ fn cli_sweep_writes_the_csv_and_the_plot() {
     assert_eq!(first("polyline"), 2 + 2);
     assert_eq!(first("circle"), 5 + 4);
     assert!(!dir.join("design.csv.partial").exists());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -5,10 +5,10 @@
 
 use slipsearch::table::export;
 use slipsearch::table::load::{GainTable, LookupError, TableError};
-use std::path::PathBuf;
 use std::process::Command;
 
 use crate::counting::allocations;
+use crate::util::{Rng, Scratch};
 
 // ---------------------------------------------------------------------------
 // A synthetic table whose gains are exact bilinear functions of (h, v).
@@ -85,22 +85,6 @@ fn with_failed_cell() -> GainTable {
     let mut l = lines();
     l[line_of(1, 1)] = failed_row(1.1, 0.0);
     load(&join(&l)).expect("a table with a failed cell loads")
-}
-
-/// xorshift64*: deterministic pseudo-random numbers for the tests.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    /// Uniform in `[lo, hi)`.
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
 }
 
 // ---------------------------------------------------------------------------
@@ -238,8 +222,7 @@ fn crlf_extra_columns_and_a_file_path() {
     let text = join(&lines()).replace('\n', "\r\n");
     let t = load(&text).unwrap();
     assert_eq!(t, good());
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("gaintable-path");
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = Scratch::new("gaintable-path");
     let path = dir.join("gains.csv");
     std::fs::write(&path, text).unwrap();
     assert_eq!(GainTable::from_csv_path(&path).unwrap(), good());
@@ -262,10 +245,18 @@ fn refused(lines: &[String], needles: &[&str]) -> TableError {
     e
 }
 
-fn with_field(line: &str, column: usize, value: &str) -> String {
-    let mut f: Vec<&str> = line.split(',').collect();
+/// Replaces field `column` of `lines[at]` by `value`.
+fn set_field(lines: &mut [String], at: usize, column: usize, value: &str) {
+    let mut f: Vec<&str> = lines[at].split(',').collect();
     f[column] = value;
-    f.join(",")
+    lines[at] = f.join(",");
+}
+
+/// The lines of the table with field `column` of line `at` set to `value`.
+fn edited(at: usize, column: usize, value: &str) -> Vec<String> {
+    let mut l = lines();
+    set_field(&mut l, at, column, value);
+    l
 }
 
 #[test]
@@ -305,17 +296,15 @@ fn reordered_columns() {
 
 #[test]
 fn unparsable_number() {
-    let mut l = lines();
     let at = line_of(0, 3);
-    l[at] = with_field(&l[at], 4, "0.0x3");
+    let l = edited(at, 4, "0.0x3");
     let e = refused(&l, &["line 5", "`u_star`", "0.0x3"]);
     assert!(
         matches!(&e, TableError::Number { line: 5, column: "u_star", text } if text == "0.0x3"),
         "{e:?}"
     );
     // An empty field in a converged row.
-    let mut l = lines();
-    l[at] = with_field(&l[at], 7, "");
+    let l = edited(at, 7, "");
     let e = refused(&l, &["line 5", "`K`"]);
     assert!(
         matches!(
@@ -328,8 +317,7 @@ fn unparsable_number() {
         "{e:?}"
     );
     // A bad grid coordinate.
-    let mut l = lines();
-    l[at] = with_field(&l[at], 1, "fast");
+    let l = edited(at, 1, "fast");
     let e = refused(&l, &["line 5", "`v_d`"]);
     assert!(
         matches!(
@@ -362,9 +350,8 @@ fn unparsable_number() {
 #[test]
 fn non_finite_where_converged() {
     for (column, name, text) in [(7, "K", "inf"), (5, "A", "NaN"), (10, "residual", "-inf")] {
-        let mut l = lines();
         let at = line_of(1, 2);
-        l[at] = with_field(&l[at], column, text);
+        let l = edited(at, column, text);
         let e = refused(&l, &["line 8", &format!("`{name}`")]);
         assert!(
             matches!(e, TableError::NotFinite { line: 8, column: c, value } if c == name && !value.is_finite()),
@@ -375,16 +362,14 @@ fn non_finite_where_converged() {
 
 #[test]
 fn bad_converged_value() {
-    let mut l = lines();
     let at = line_of(2, 0);
-    l[at] = with_field(&l[at], 2, "yes");
+    let l = edited(at, 2, "yes");
     let e = refused(&l, &["line 10", "`converged`", "yes"]);
     assert!(
         matches!(&e, TableError::Bool { line: 10, column: "converged", text } if text == "yes"),
         "{e:?}"
     );
-    let mut l = lines();
-    l[at] = with_field(&l[at], 12, "");
+    let l = edited(at, 12, "");
     let e = refused(&l, &["line 10", "`stroke_ok`"]);
     assert!(
         matches!(
@@ -770,12 +755,6 @@ fn lookup_allocates_nothing() {
 // ---------------------------------------------------------------------------
 // Exports.
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 fn run(cmd: &mut Command, what: &str) -> String {
     let out = cmd.output().unwrap_or_else(|e| {
         panic!("cannot run {what} ({cmd:?}): {e}; it is required for this test")
@@ -839,11 +818,11 @@ fn assert_printed(printed: &str, t: &GainTable, what: &str) {
 /// and huge magnitudes, negative zero.
 fn awkward() -> GainTable {
     let mut l = lines();
-    l[line_of(0, 0)] = with_field(&l[line_of(0, 0)], 4, "-0");
-    l[line_of(0, 1)] = with_field(&l[line_of(0, 1)], 7, "1e-300");
-    l[line_of(0, 2)] = with_field(&l[line_of(0, 2)], 5, "1.7976931348623157e308");
-    l[line_of(0, 3)] = with_field(&l[line_of(0, 3)], 6, "5e-324");
-    l[line_of(2, 1)] = with_field(&l[line_of(2, 1)], 4, "0.1");
+    set_field(&mut l, line_of(0, 0), 4, "-0");
+    set_field(&mut l, line_of(0, 1), 7, "1e-300");
+    set_field(&mut l, line_of(0, 2), 5, "1.7976931348623157e308");
+    set_field(&mut l, line_of(0, 3), 6, "5e-324");
+    set_field(&mut l, line_of(2, 1), 4, "0.1");
     l[line_of(1, 1)] = failed_row(1.1, 0.0);
     load(&join(&l)).unwrap()
 }
@@ -851,7 +830,7 @@ fn awkward() -> GainTable {
 #[test]
 fn c_header_round_trips() {
     let t = awkward();
-    let dir = scratch("export-c");
+    let dir = Scratch::new("gaintable-export-c");
     std::fs::write(dir.join("gains.h"), export::to_c(&t)).unwrap();
     let main = r#"#include <stdio.h>
 #include "gains.h"
@@ -887,7 +866,7 @@ int main(void) {
 #[test]
 fn rust_source_round_trips() {
     let t = awkward();
-    let dir = scratch("export-rust");
+    let dir = Scratch::new("gaintable-export-rust");
     std::fs::write(dir.join("gains.rs"), export::to_rust(&t)).unwrap();
     // Both as an included file and as a module.
     let main = r#"mod included {

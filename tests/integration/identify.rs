@@ -9,28 +9,27 @@ use slipsearch::analysis::identify::{self, IdentifyError, Step};
 use slipsearch::model::map::{Apex, PoincareMap};
 use slipsearch::params::Params;
 use slipsearch::sim::noise::Gaussian;
-use slipsearch::solve::orbit::{self, Guess, OrbitRequest, SolverSettings};
+use slipsearch::solve::orbit::SolverSettings;
 use slipsearch::solve::s2s;
-use std::path::PathBuf;
-use std::process::Command;
+
+use crate::fixtures::{command_line, solve_orbit, REQUEST};
+use crate::util::{slipsearch, Scratch};
 
 /// Steps of the pogox map at random `(xd, u)` around the orbit at 1.1 m,
 /// 0.5 m/s (σ 0.03 m/s and 3 mrad), the next velocity with Gaussian noise
 /// `noise` (m/s); and the orbit's finite-difference `(A, B)`.
 fn map_steps(n: usize, noise: f64, seed: u64) -> (Vec<Step>, (f64, f64)) {
     let mut map = PoincareMap::new(Params::pogox());
-    let request = OrbitRequest { h_d: 1.1, v_d: 0.5 };
-    let settings = SolverSettings::default();
-    let o = orbit::solve(&mut map, request, Guess::NeutralPoint, &settings).unwrap();
+    let o = solve_orbit(&mut map, REQUEST).unwrap();
     assert!(o.converged);
-    let lin = s2s::linearize(&mut map, &o, settings.fd).unwrap();
+    let lin = s2s::linearize(&mut map, &o, SolverSettings::default().fd).unwrap();
     let mut rng = Gaussian::new(seed);
     let steps = (0..n)
         .map(|_| {
             let xd = 0.5 + 0.03 * rng.normal();
             let u = o.u_star + 0.003 * rng.normal();
             let next = map
-                .next_apex(Apex { z: o.z_star, xd }, u, request.h_d)
+                .next_apex(Apex { z: o.z_star, xd }, u, REQUEST.h_d)
                 .unwrap();
             Step {
                 xd,
@@ -278,47 +277,33 @@ fn csv_logs_are_read_by_column_name() {
 // Command line
 // ---------------------------------------------------------------------
 
-fn slip(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_slipsearch"))
-        .args(args)
-        .output()
-        .expect("cannot start the slipsearch binary")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("slipsearch-identify-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
 /// `sim --steps` logs a closed loop excited by target changes; the fit of
 /// that log is the map's linearisation at the orbit to 1% (the 200 Hz loop
 /// converges to the map at first order; target steps of ±0.05 m/s).
 #[test]
 fn sim_steps_log_identifies_the_orbit_s_dynamics() {
-    let log = tmp("steps.csv");
-    let out = slip(&[
+    let dir = Scratch::new("identify-sim-steps");
+    let log = dir.join("steps.csv");
+    let out = slipsearch(&command_line(
         "sim",
-        "--height",
-        "1.1",
-        "--vel",
-        "0.5",
-        "--duration",
-        "20",
-        "--retarget",
-        "0.45@3s",
-        "--retarget",
-        "0.55@6s",
-        "--retarget",
-        "0.48@9s",
-        "--retarget",
-        "0.52@12s",
-        "--retarget",
-        "0.5@15s",
-        "--steps",
-        log.to_str().unwrap(),
-        "--json",
-    ]);
+        &[
+            "--duration",
+            "20",
+            "--retarget",
+            "0.45@3s",
+            "--retarget",
+            "0.55@6s",
+            "--retarget",
+            "0.48@9s",
+            "--retarget",
+            "0.52@12s",
+            "--retarget",
+            "0.5@15s",
+            "--steps",
+            log.to_str().unwrap(),
+            "--json",
+        ],
+    ));
     assert_eq!(
         out.status.code(),
         Some(0),
@@ -334,7 +319,7 @@ fn sim_steps_log_identifies_the_orbit_s_dynamics() {
         assert_eq!(s.u, decisions[k]["u"][0].as_f64().unwrap());
         assert_eq!(s.xd_next, decisions[k + 1]["velocity"][0].as_f64().unwrap());
     }
-    let out = slip(&["identify", "--log", log.to_str().unwrap(), "--json"]);
+    let out = slipsearch(&["identify", "--log", log.to_str().unwrap(), "--json"]);
     assert_eq!(
         out.status.code(),
         Some(0),
@@ -351,18 +336,10 @@ fn sim_steps_log_identifies_the_orbit_s_dynamics() {
     let bound = fit["deadbeat"]["bound"].as_f64().unwrap();
     assert!((bound - dm).abs() <= 1e-12 * dm, "{bound} vs {dm}");
     // Without target changes the loop logs u affine in xd: refused.
-    let flat = tmp("flat.csv");
-    let out = slip(&[
-        "sim",
-        "--height",
-        "1.1",
-        "--vel",
-        "0.5",
-        "--steps",
-        flat.to_str().unwrap(),
-    ]);
+    let flat = dir.join("flat.csv");
+    let out = slipsearch(&command_line("sim", &["--steps", flat.to_str().unwrap()]));
     assert_eq!(out.status.code(), Some(0));
-    let out = slip(&["identify", "--log", flat.to_str().unwrap()]);
+    let out = slipsearch(&["identify", "--log", flat.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--retarget"));
 }
@@ -391,16 +368,17 @@ fn cli_degenerate_logs_exit_2() {
             "no column `xd_k`",
         ),
     ];
+    let dir = Scratch::new("identify-cli-logs");
     for (name, text, needle) in cases {
-        let path = tmp(name);
+        let path = dir.join(name);
         std::fs::write(&path, text).unwrap();
-        let out = slip(&["identify", "--log", path.to_str().unwrap()]);
+        let out = slipsearch(&["identify", "--log", path.to_str().unwrap()]);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
         assert!(stderr.contains(needle), "{name}: {stderr}");
         assert!(out.stdout.is_empty() && !stderr.contains("panicked"));
     }
-    let out = slip(&["identify", "--log", "/nonexistent/steps.csv"]);
+    let out = slipsearch(&["identify", "--log", "/nonexistent/steps.csv"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/steps.csv"));
 }

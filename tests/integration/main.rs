@@ -1,6 +1,7 @@
 //! The integration tests, as one test binary (one link, and every test of
 //! the suite run in parallel by one harness): a module per part of the
-//! crate.
+//! crate, `util` for running the `slipsearch` binary and scratch folders,
+//! `fixtures` for the set-ups the tests share with `benches/`.
 //!
 //! Nothing here changes process-wide state a test could see: no test sets an
 //! environment variable, changes the working directory or builds rayon's
@@ -12,6 +13,8 @@
 //! executable.
 
 mod counting;
+mod fixtures;
+mod util;
 
 mod alloc;
 mod cli;

@@ -9,15 +9,11 @@ use slipsearch::solve::orbit::{
 };
 use slipsearch::solve::s2s::{self, S2s};
 
+use crate::fixtures::{solve_orbit, unpowered, APEX, H_D, REQUEST, V_D};
+
 fn solve_with(params: Params, h_d: f64, v_d: f64) -> (Orbit, S2s) {
     let mut map = PoincareMap::new(params);
-    let o = orbit::solve(
-        &mut map,
-        OrbitRequest { h_d, v_d },
-        Guess::NeutralPoint,
-        &SolverSettings::default(),
-    )
-    .expect("orbit");
+    let o = solve_orbit(&mut map, OrbitRequest { h_d, v_d }).expect("orbit");
     assert!(o.converged, "h_d {h_d} v_d {v_d}: {o:?}");
     let s = s2s::linearize(&mut map, &o, FdSteps::default()).expect("s2s");
     (o, s)
@@ -30,11 +26,11 @@ fn solve(h_d: f64, v_d: f64) -> (Orbit, S2s) {
 /// The paper's hardware target: 1.1 m apex at 0.5 m/s.
 #[test]
 fn orbit_is_a_fixed_point_of_the_map() {
-    let (o, s) = solve(1.1, 0.5);
+    let (o, s) = solve(H_D, V_D);
     assert!(o.residual <= 1e-9);
     // Re-evaluate the map independently of the solver at the orbit.
     let mut map = PoincareMap::new(Params::pogox());
-    let r = map.step(o.apex(), o.u_star, 1.1).unwrap();
+    let r = map.step(o.apex(), o.u_star, H_D).unwrap();
     assert!((r.z_next - o.z_star).abs() <= 1e-9);
     assert!((r.v_next - 0.5).abs() <= 1e-9);
     // The energy controller holds the apex within 1 cm of h_d.
@@ -110,11 +106,11 @@ fn in_place_orbit_is_symmetric() {
 /// moves u* by less than 1e-8.
 #[test]
 fn tighter_tolerance_moves_u_star_little() {
-    let (o, _) = solve(1.1, 0.5);
+    let (o, _) = solve(H_D, V_D);
     let mut tight = Params::pogox();
     tight.rtol = 1e-12;
     tight.atol = 1e-14;
-    let (t, _) = solve_with(tight, 1.1, 0.5);
+    let (t, _) = solve_with(tight, H_D, V_D);
     assert!(
         (o.u_star - t.u_star).abs() < 1e-8,
         "{} vs {}",
@@ -145,13 +141,7 @@ fn continuation_agrees_with_neutral_point_guess() {
     let (o, _) = solve(1.1, 1.0);
     let mut map = PoincareMap::new(Params::pogox());
     let settings = SolverSettings::default();
-    let mut at = orbit::solve(
-        &mut map,
-        OrbitRequest { h_d: 1.1, v_d: 0.0 },
-        Guess::NeutralPoint,
-        &settings,
-    )
-    .unwrap();
+    let mut at = solve_orbit(&mut map, OrbitRequest { h_d: 1.1, v_d: 0.0 }).unwrap();
     for i in 1..=10 {
         at = orbit::solve(
             &mut map,
@@ -179,13 +169,7 @@ fn unreachable_height_is_flagged() {
     let mut p = Params::pogox();
     p.f_max = 18.0;
     let mut map = PoincareMap::new(p);
-    let o = orbit::solve(
-        &mut map,
-        OrbitRequest { h_d: 1.1, v_d: 0.0 },
-        Guess::NeutralPoint,
-        &SolverSettings::default(),
-    )
-    .unwrap();
+    let o = solve_orbit(&mut map, OrbitRequest { h_d: 1.1, v_d: 0.0 }).unwrap();
     assert!(o.height_error < -0.01, "{}", o.height_error);
     assert!(
         matches!(
@@ -199,18 +183,8 @@ fn unreachable_height_is_flagged() {
 
 #[test]
 fn conservative_model_is_detected() {
-    let mut p = Params::pogox();
-    p.d = 0.0;
-    p.f_min = 0.0;
-    p.f_max = 0.0;
-    let mut map = PoincareMap::new(p);
-    let e = orbit::solve(
-        &mut map,
-        OrbitRequest { h_d: 1.1, v_d: 0.5 },
-        Guess::NeutralPoint,
-        &SolverSettings::default(),
-    )
-    .unwrap_err();
+    let mut map = PoincareMap::new(unpowered());
+    let e = solve_orbit(&mut map, REQUEST).unwrap_err();
     assert_eq!(e, OrbitError::Conservative);
 }
 
@@ -269,8 +243,8 @@ fn map_failures_are_typed() {
 #[test]
 fn map_work_pinned() {
     let mut map = PoincareMap::new(Params::pogox());
-    let r = map.step(Apex { z: 1.1, xd: 0.5 }, 0.036, 1.1).unwrap();
-    let fast = map.next_apex(Apex { z: 1.1, xd: 0.5 }, 0.036, 1.1).unwrap();
+    let r = map.step(APEX, 0.036, H_D).unwrap();
+    let fast = map.next_apex(APEX, 0.036, H_D).unwrap();
     // The quadratures take no part in step control: the same trajectory.
     assert_eq!((r.z_next, r.v_next), (fast.z_next, fast.v_next));
     assert_eq!(r.rhs_evals, fast.rhs_evals);
@@ -353,9 +327,8 @@ fn touchdown_on_a_swing_dip_is_found() {
 #[test]
 fn spurious_orbit_is_flagged() {
     let mut map = PoincareMap::new(Params::pogox());
-    let request = OrbitRequest { h_d: 1.1, v_d: 0.5 };
     let settings = SolverSettings::default();
-    let poor = orbit::solve(&mut map, request, Guess::At { z: 0.36, u: 0.05 }, &settings).unwrap();
+    let poor = orbit::solve(&mut map, REQUEST, Guess::At { z: 0.36, u: 0.05 }, &settings).unwrap();
     assert!(poor.converged);
     let clearance = poor.z_star - 0.35 * poor.u_star.cos();
     assert!(clearance > 0.0 && clearance < 0.01, "{clearance}");
@@ -367,7 +340,7 @@ fn spurious_orbit_is_flagged() {
         "{:?}",
         poor.warnings
     );
-    let good = orbit::solve(&mut map, request, Guess::NeutralPoint, &settings).unwrap();
+    let good = solve_orbit(&mut map, REQUEST).unwrap();
     assert!(good.warnings.is_empty() && good.height_error.abs() < 0.01);
 }
 
@@ -415,14 +388,13 @@ fn glancing_touchdown_matches_closed_form() {
 /// tends continuously to the instantaneous swing.
 #[test]
 fn tiny_swing_fractions() {
-    let apex = Apex { z: 1.1, xd: 0.5 };
     let next = |key: &str, c: f64| {
         let mut p = Params::pogox();
         match key {
             "c_up" => p.c_up = c,
             _ => p.c_down = c,
         }
-        PoincareMap::new(p).step(apex, 0.03, 1.1).unwrap()
+        PoincareMap::new(p).step(APEX, 0.03, H_D).unwrap()
     };
     for key in ["c_up", "c_down"] {
         let (a, b) = (next(key, 1e-16), next(key, 1e-7));
@@ -445,13 +417,7 @@ fn conservative_with_constant_thrust_is_detected() {
     p.d = 0.0;
     p.f_min = 5.0;
     p.f_max = 5.0;
-    let e = orbit::solve(
-        &mut PoincareMap::new(p),
-        OrbitRequest { h_d: 1.1, v_d: 0.5 },
-        Guess::NeutralPoint,
-        &SolverSettings::default(),
-    )
-    .unwrap_err();
+    let e = solve_orbit(&mut PoincareMap::new(p), REQUEST).unwrap_err();
     assert_eq!(e, OrbitError::Conservative);
 }
 
@@ -462,12 +428,7 @@ fn continuation_never_answers_another_velocity() {
     let mut p = Params::pogox();
     p.k = 2000.0;
     let request = OrbitRequest { h_d: 0.7, v_d: 6.0 };
-    match orbit::solve(
-        &mut PoincareMap::new(p),
-        request,
-        Guess::NeutralPoint,
-        &SolverSettings::default(),
-    ) {
+    match solve_orbit(&mut PoincareMap::new(p), request) {
         Ok(o) => assert_eq!(o.request, request),
         Err(e) => assert!(matches!(
             e,

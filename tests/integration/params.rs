@@ -5,6 +5,8 @@ use std::path::{Path, PathBuf};
 use slipsearch::controller::swing::{Bezier, Swing};
 use slipsearch::params::{parse_angle, ParamError, Params, KEYS};
 
+use crate::util::Scratch;
+
 /// The keys of MODEL.md §2, in the order of its table.
 const MODEL_KEYS: [&str; 17] = [
     "m", "g", "k", "d", "l0", "s_max", "f_min", "f_max", "gamma", "p", "theta_n", "c_up", "c_down",
@@ -485,8 +487,7 @@ fn malformed_toml_is_an_error_with_line_and_column() {
 
 #[test]
 fn resolve_applies_file_then_overrides_then_validates() {
-    let dir = std::env::temp_dir().join(format!("slipsearch-params-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = Scratch::new("params-resolve");
     let path = dir.join("p.toml");
     // The file alone is invalid (k < 0); the override repairs it, because only
     // the final set is validated.
@@ -499,7 +500,6 @@ fn resolve_applies_file_then_overrides_then_validates() {
     ));
     std::fs::write(&path, Params::pogox().to_toml()).unwrap();
     assert_eq!(Params::from_file(&path).unwrap(), Params::pogox());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

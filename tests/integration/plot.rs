@@ -9,9 +9,11 @@ use slipsearch::model::phases::Phase;
 use slipsearch::model::trajectory::{self, Sample};
 use slipsearch::params::Params;
 use slipsearch::plot::{self, PlotError, ORBIT_SIZE, TABLE_SIZE};
-use slipsearch::solve::orbit::{self, Guess, OrbitRequest, SolverSettings};
 use slipsearch::table::load::GainTable;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+use crate::fixtures::{solve_orbit, H_D, REQUEST};
+use crate::util::Scratch;
 
 const HEADER: &str = "h_d,v_d,converged,z_star,u_star,A,B,K,Bz,height_error,residual,\
                       max_compression,stroke_ok";
@@ -55,37 +57,6 @@ fn table_csv(failed: Option<(usize, usize)>) -> String {
 
 fn table(failed: Option<(usize, usize)>) -> GainTable {
     GainTable::from_csv_reader(table_csv(failed).as_bytes()).expect("valid table")
-}
-
-/// A fresh, empty directory for one test.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> TempDir {
-        let dir =
-            std::env::temp_dir().join(format!("slipsearch-plot-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("create temp dir");
-        TempDir(dir)
-    }
-    fn join(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-    /// The file names in the directory, sorted.
-    fn names(&self) -> Vec<String> {
-        let mut v: Vec<String> = std::fs::read_dir(&self.0)
-            .expect("read temp dir")
-            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
-            .collect();
-        v.sort();
-        v
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
 }
 
 fn read_svg(path: &Path) -> String {
@@ -162,7 +133,7 @@ fn count_pixels(path: &Path, rgb: [u8; 3]) -> usize {
 
 #[test]
 fn table_svg_has_titles_colour_ends_and_one_grey_cell_per_panel() {
-    let dir = TempDir::new("table-svg");
+    let dir = Scratch::new("plot-table-svg");
     let path = dir.join("table.svg");
     let t = table(Some(FAILED));
     plot::plot_table(&t, &path).expect("plot");
@@ -205,7 +176,7 @@ fn table_svg_has_titles_colour_ends_and_one_grey_cell_per_panel() {
 
 #[test]
 fn table_without_failed_cells_has_no_grey_cell() {
-    let dir = TempDir::new("table-ok");
+    let dir = Scratch::new("plot-table-ok");
     let path = dir.join("ok.SVG");
     plot::plot_table(&table(None), &path).expect("plot (upper-case extension)");
     let svg = read_svg(&path);
@@ -214,7 +185,7 @@ fn table_without_failed_cells_has_no_grey_cell() {
 
 #[test]
 fn table_png_has_signature_size_and_grey_pixels_only_when_failed() {
-    let dir = TempDir::new("table-png");
+    let dir = Scratch::new("plot-table-png");
     let failed = dir.join("failed.png");
     let ok = dir.join("ok.png");
     plot::plot_table(&table(Some(FAILED)), &failed).expect("plot");
@@ -235,15 +206,9 @@ fn table_png_has_signature_size_and_grey_pixels_only_when_failed() {
 
 fn orbit_samples() -> (slipsearch::model::map::StepReport, Vec<Sample>) {
     let mut map = PoincareMap::new(Params::pogox());
-    let o = orbit::solve(
-        &mut map,
-        OrbitRequest { h_d: 1.1, v_d: 0.5 },
-        Guess::NeutralPoint,
-        &SolverSettings::default(),
-    )
-    .expect("orbit");
+    let o = solve_orbit(&mut map, REQUEST).expect("orbit");
     assert!(o.converged);
-    trajectory::sample_step(&mut map, o.apex(), o.u_star, 1.1, 1e-3).expect("samples")
+    trajectory::sample_step(&mut map, o.apex(), o.u_star, H_D, 1e-3).expect("samples")
 }
 
 /// How far the first stance sample may be from the touchdown point: one
@@ -268,7 +233,7 @@ fn orbit_svg_has_four_panels_and_one_point_per_sample() {
     assert!((td.x - x_td).abs() < TD_TOL, "{} vs {x_td}", td.x);
     assert!((td.z - z_td).abs() < TD_TOL, "{} vs {z_td}", td.z);
 
-    let dir = TempDir::new("orbit-svg");
+    let dir = Scratch::new("plot-orbit-svg");
     let path = dir.join("orbit.svg");
     plot::plot_orbit(&report, &samples, &params, &path).expect("plot");
     assert_eq!(dir.names(), ["orbit.svg"]);
@@ -321,7 +286,7 @@ fn orbit_svg_has_four_panels_and_one_point_per_sample() {
 #[test]
 fn orbit_png_has_signature_and_size() {
     let (report, samples) = orbit_samples();
-    let dir = TempDir::new("orbit-png");
+    let dir = Scratch::new("plot-orbit-png");
     let path = dir.join("orbit.png");
     plot::plot_orbit(&report, &samples, &Params::pogox(), &path).expect("plot");
     assert_eq!(png_size(&path), ORBIT_SIZE);
@@ -331,7 +296,7 @@ fn orbit_png_has_signature_and_size() {
 #[test]
 fn orbit_refuses_empty_and_non_finite_samples() {
     let (report, mut samples) = orbit_samples();
-    let dir = TempDir::new("orbit-bad");
+    let dir = Scratch::new("plot-orbit-bad");
     let path = dir.join("orbit.svg");
     let params = Params::pogox();
     match plot::plot_orbit(&report, &[], &params, &path) {
@@ -355,7 +320,7 @@ fn orbit_refuses_empty_and_non_finite_samples() {
 
 #[test]
 fn unknown_extension_is_refused_before_writing() {
-    let dir = TempDir::new("format");
+    let dir = Scratch::new("plot-format");
     let t = table(Some(FAILED));
     for (name, ext) in [
         ("x.pdf", Some("pdf")),
@@ -392,7 +357,7 @@ fn unwritable_path_is_an_io_error_naming_it() {
 
 #[test]
 fn failed_rename_leaves_nothing_behind_and_overwrite_works() {
-    let dir = TempDir::new("rename");
+    let dir = Scratch::new("plot-rename");
     // A directory where the file should go: the partial file is written,
     // the rename onto the directory fails, and the partial is removed.
     let target = dir.join("busy.svg");

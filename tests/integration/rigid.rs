@@ -5,10 +5,11 @@
 use slipsearch::controller::swing::Swing;
 use slipsearch::controller::{Command, Flags, Phase};
 use slipsearch::model::map::{Apex, PoincareMap};
-use slipsearch::params::Params;
 use slipsearch::rigid::model::ix;
 use slipsearch::rigid::{Drive, RigidParams, RigidPlant, RigidStart};
 use slipsearch::sim::{Ground, Plant, PlantEvent};
+
+use crate::fixtures::unpowered;
 
 /// Relative energy and momentum error allowed (issue #6).
 const CONSERVATION: f64 = 1e-9;
@@ -187,10 +188,7 @@ fn rigid_hop(p: &RigidParams, z: f64, xd: f64, u: f64) -> (f64, f64) {
 /// damping), at first order in the scale.
 #[test]
 fn the_rigid_hop_approaches_the_slip_map_as_the_foot_mass_vanishes() {
-    let mut slip = Params::pogox();
-    slip.d = 0.0;
-    slip.f_min = 0.0;
-    slip.f_max = 0.0;
+    let mut slip = unpowered();
     slip.swing = Swing::Hold;
     let (z, xd, u) = (1.1, 0.5, 0.1);
     let mut map = PoincareMap::new(slip);
@@ -220,26 +218,17 @@ fn the_rigid_hop_approaches_the_slip_map_as_the_foot_mass_vanishes() {
 }
 
 mod closed_loop {
-    use slipsearch::controller::Target;
+    use crate::fixtures::{shipped_table, step_up, PUSH, TARGET};
     use slipsearch::params::Params;
     use slipsearch::rigid::RigidParams;
-    use slipsearch::sim::{self, Ground, GroundStep, Push, Scenario, SimResult};
-    use slipsearch::table::load::GainTable;
-    use std::path::Path;
-
-    const TARGET: Target = Target {
-        h_d: 1.1,
-        v_x: 0.5,
-        v_y: 0.0,
-    };
+    use slipsearch::sim::{self, Scenario, SimResult};
 
     fn run(scenario: &Scenario) -> SimResult {
         run_with(scenario, false)
     }
 
     fn run_with(scenario: &Scenario, bias_correction: bool) -> SimResult {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/gains_pogox.csv");
-        let table = GainTable::from_csv_path(&path).unwrap();
+        let table = shipped_table();
         let p = Params::pogox();
         let rigid = RigidParams::pogox_rigid();
         let mut c = p.controller();
@@ -260,11 +249,7 @@ mod closed_loop {
             assert!((a.z - 1.1).abs() < 0.01, "apex {a:?}");
         }
         let mut s = Scenario::new(12.0, TARGET);
-        s.pushes.push(Push {
-            force: [10.0, 0.0],
-            start: 3.0,
-            duration: 0.1,
-        });
+        s.pushes.push(PUSH);
         let r = run_with(&s, true);
         let i = r.apexes.iter().position(|a| a.t > 3.1).unwrap();
         assert!(r.apexes[i].vx - 0.5 > 0.4, "{:?}", r.apexes[i]);
@@ -272,7 +257,7 @@ mod closed_loop {
             assert!((a.vx - 0.5).abs() < 0.1, "{a:?}");
         }
         let mut s = Scenario::new(12.0, TARGET);
-        s.ground = Ground::new(vec![GroundStep { x: 2.0, rise: 0.12 }]).unwrap();
+        s.ground = step_up();
         let r = run_with(&s, true);
         assert!(r.footholds.iter().any(|f| f[2] == 0.12));
         for a in &r.apexes {
@@ -317,11 +302,7 @@ mod closed_loop {
     fn a_10_n_push_is_recovered_within_three_apexes() {
         let mut s = Scenario::new(12.0, TARGET);
         let base = steady(&run(&s));
-        s.pushes.push(Push {
-            force: [10.0, 0.0],
-            start: 3.0,
-            duration: 0.1,
-        });
+        s.pushes.push(PUSH);
         let r = run(&s);
         let i = r.apexes.iter().position(|a| a.t > 3.0).unwrap();
         // The push shows at the first apex, is mostly gone by the second.
@@ -335,7 +316,7 @@ mod closed_loop {
     #[test]
     fn the_012_m_step_up_keeps_the_apex_within_5_cm() {
         let mut s = Scenario::new(12.0, TARGET);
-        s.ground = Ground::new(vec![GroundStep { x: 2.0, rise: 0.12 }]).unwrap();
+        s.ground = step_up();
         let r = run(&s);
         assert!(r.footholds.iter().any(|f| f[2] == 0.12));
         for a in &r.apexes {
@@ -345,8 +326,7 @@ mod closed_loop {
 
     #[test]
     fn the_slip_plant_predicts_itself_better() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/gains_pogox.csv");
-        let table = GainTable::from_csv_path(&path).unwrap();
+        let table = shipped_table();
         let p = Params::pogox();
         let s = Scenario::new(10.0, TARGET);
         let slip = sim::run(&p, p.controller(), table.gains(), &s).unwrap();
@@ -362,25 +342,18 @@ mod closed_loop {
 /// ground, and the run says so instead of sinking through it.
 #[test]
 fn a_leg_that_folds_is_a_fall() {
-    use slipsearch::controller::Target;
+    use crate::fixtures::{shipped_table, TARGET};
     use slipsearch::sim::{self, Scenario};
-    use slipsearch::table::load::GainTable;
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/gains_pogox.csv");
-    let table = GainTable::from_csv_path(&path).unwrap();
+    let table = shipped_table();
     let mut p = slipsearch::params::Params::pogox();
     p.k = 1.0;
     let rigid = RigidParams::from_slip(&p);
-    let target = Target {
-        h_d: 1.1,
-        v_x: 0.5,
-        v_y: 0.0,
-    };
     let r = sim::run_rigid(
         &p,
         &rigid,
         p.controller(),
         table.gains(),
-        &Scenario::new(3.0, target),
+        &Scenario::new(3.0, TARGET),
     )
     .unwrap();
     assert!(r.fell);

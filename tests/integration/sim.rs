@@ -4,42 +4,23 @@
 //! convergence to the Poincaré map as the tick rate grows, symmetry.
 
 use slipsearch::controller::{Command, Flags, Phase, Target};
-use slipsearch::model::map::{Apex, PoincareMap};
+use slipsearch::model::map::PoincareMap;
 use slipsearch::params::Params;
 use slipsearch::sim::{
     self, ApexRecord, Ground, GroundStep, Noise, Plant, PlantEvent, Push, Retarget, Scenario,
     SimResult, SlipPlant,
 };
-use slipsearch::table::load::GainTable;
-use std::path::Path;
 
-fn table() -> GainTable {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/gains_pogox.csv");
-    GainTable::from_csv_path(&path).unwrap()
-}
-
-const TARGET: Target = Target {
-    h_d: 1.1,
-    v_x: 0.5,
-    v_y: 0.0,
-};
+use crate::fixtures::{shipped_table, step_up, APEX, H_D, PUSH, TARGET};
 
 fn run(scenario: &Scenario, spatial: bool) -> SimResult {
     let p = Params::pogox();
     let mut c = p.controller();
     c.lateral = spatial;
-    let t = table();
+    let t = shipped_table();
     let r = sim::run(&p, c, t.gains(), scenario).unwrap();
     assert!(!r.fell, "fell: {:?}", r.failure);
     r
-}
-
-fn push_at(force: [f64; 2], start: f64) -> Push {
-    Push {
-        force,
-        start,
-        duration: 0.1,
-    }
 }
 
 /// Index of the first apex after time `t`.
@@ -70,7 +51,7 @@ fn steady_hopping_holds_the_target() {
 #[test]
 fn a_push_in_flight_is_recovered_by_the_second_apex() {
     let mut sc = Scenario::new(10.0, TARGET);
-    sc.pushes.push(push_at([10.0, 0.0], 3.0));
+    sc.pushes.push(PUSH);
     sc.record = true;
     let r = run(&sc, false);
     // The push falls in flight.
@@ -101,7 +82,7 @@ fn a_push_in_flight_is_recovered_by_the_second_apex() {
 #[test]
 fn a_step_up_keeps_the_world_apex_height() {
     let mut sc = Scenario::new(10.0, TARGET);
-    sc.ground = Ground::new(vec![GroundStep { x: 2.0, rise: 0.12 }]).unwrap();
+    sc.ground = step_up();
     sc.record = true;
     let r = run(&sc, false);
     let k = r.apexes.iter().position(|a| a.x > 2.0).unwrap();
@@ -143,7 +124,10 @@ fn a_step_down_is_absorbed_too() {
 #[test]
 fn sideways_push_in_3d_is_recovered() {
     let mut sc = Scenario::new(10.0, TARGET);
-    sc.pushes.push(push_at([0.0, 10.0], 3.0));
+    sc.pushes.push(Push {
+        force: [0.0, 10.0],
+        ..PUSH
+    });
     let r = run(&sc, true);
     let k = first_apex_after(&r.apexes, 3.1);
     assert!(r.apexes[k].vy.abs() > 0.2, "{:?}", r.apexes[k]);
@@ -215,7 +199,7 @@ fn a_target_change_is_reached_within_three_hops() {
 fn the_controller_sees_the_plant_phase_at_every_tick() {
     let mut sc = Scenario::new(10.0, TARGET);
     sc.record = true;
-    sc.pushes.push(push_at([10.0, 0.0], 3.0));
+    sc.pushes.push(PUSH);
     let r = run(&sc, false);
     for s in &r.samples {
         assert_eq!(s.command.phase, s.plant.phase, "at {} s", s.plant.t);
@@ -228,7 +212,7 @@ fn the_controller_sees_the_plant_phase_at_every_tick() {
 #[test]
 fn three_d_without_lateral_motion_is_planar() {
     let mut sc = Scenario::new(10.0, TARGET);
-    sc.pushes.push(push_at([10.0, 0.0], 3.0));
+    sc.pushes.push(PUSH);
     sc.record = true;
     let flat = run(&sc, false);
     let spatial = run(&sc, true);
@@ -363,16 +347,14 @@ fn plant_conserves_energy_without_damping_and_thrust() {
 fn the_sampled_loop_converges_to_the_map() {
     let mut p = Params::pogox();
     p.p = 0.0;
-    let t = table();
+    let t = shipped_table();
     let error = |rate: f64| {
         let mut c = p.controller();
         c.rate_hz = rate;
         let sc = Scenario::new(1.45, TARGET);
         let r = sim::run(&p, c, t.gains(), &sc).unwrap();
         let u = r.decisions[0].u[0];
-        let want = PoincareMap::new(p)
-            .step(Apex { z: 1.1, xd: 0.5 }, u, 1.1)
-            .unwrap();
+        let want = PoincareMap::new(p).step(APEX, u, H_D).unwrap();
         let a = r.apexes[0];
         (a.z - want.z_next).abs().max((a.vx - want.v_next).abs())
     };
@@ -388,7 +370,7 @@ fn the_sampled_loop_converges_to_the_map() {
 #[test]
 fn bad_scenarios_are_refused() {
     let p = Params::pogox();
-    let t = table();
+    let t = shipped_table();
     let c = p.controller();
     let cases: Vec<(Scenario, &str)> = vec![
         (Scenario::new(0.0, TARGET), "--duration"),
@@ -429,7 +411,7 @@ fn bad_scenarios_are_refused() {
 #[test]
 fn a_wall_is_a_fall_with_its_reason() {
     let p = Params::pogox();
-    let t = table();
+    let t = shipped_table();
     let mut sc = Scenario::new(10.0, TARGET);
     sc.ground = Ground::new(vec![GroundStep { x: 1.0, rise: 1.0 }]).unwrap();
     let r = sim::run(&p, p.controller(), t.gains(), &sc).unwrap();
@@ -445,7 +427,7 @@ fn a_wall_is_a_fall_with_its_reason() {
 #[test]
 fn an_unrecoverable_push_is_a_fall_not_a_hang() {
     let p = Params::pogox();
-    let t = table();
+    let t = shipped_table();
     let mut sc = Scenario::new(10.0, TARGET);
     sc.pushes.push(Push {
         force: [100.0, 0.0],
@@ -468,7 +450,7 @@ fn an_unrecoverable_push_is_a_fall_not_a_hang() {
 #[test]
 fn footholds_are_on_the_ground_wherever_the_step_is() {
     let p = Params::pogox();
-    let t = table();
+    let t = shipped_table();
     let mut strikes = 0;
     for i in 0..100 {
         for rise in [0.12, -0.1] {
@@ -493,7 +475,7 @@ fn footholds_are_on_the_ground_wherever_the_step_is() {
 #[test]
 fn runs_too_long_or_starting_in_the_ground_are_refused() {
     let p = Params::pogox();
-    let t = table();
+    let t = shipped_table();
     let mut c = p.controller();
     let low = Scenario::new(1.0, Target { h_d: 0.3, ..TARGET });
     let e = sim::run(&p, c, t.gains(), &low).unwrap_err();
@@ -512,11 +494,11 @@ fn runs_too_long_or_starting_in_the_ground_are_refused() {
 #[test]
 fn bias_correction_removes_the_steady_offset() {
     let p = Params::pogox();
-    let t = table();
+    let t = shipped_table();
     let mut c = p.controller();
     c.bias_correction = true;
     let mut sc = Scenario::new(12.0, TARGET);
-    sc.pushes.push(push_at([10.0, 0.0], 3.0));
+    sc.pushes.push(PUSH);
     let r = sim::run(&p, c, t.gains(), &sc).unwrap();
     let k = first_apex_after(&r.apexes, 3.1);
     assert!(

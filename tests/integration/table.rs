@@ -2,21 +2,14 @@
 //! symmetry, thread-count independence, failed cells kept, bad input.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn slipsearch(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_slipsearch"))
-        .args(args)
-        .output()
-        .expect("run slipsearch")
-}
+use crate::fixtures::command_line;
+use crate::util::{slipsearch, Scratch};
 
-/// A fresh directory under the system temp dir.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("slipsearch-table-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh folder for one test of this file.
+fn scratch(name: &str) -> Scratch {
+    Scratch::new(&format!("table-{name}"))
 }
 
 /// Rows of a table as (header, rows of fields).
@@ -34,11 +27,17 @@ fn col(header: &[String], name: &str) -> usize {
     header.iter().position(|h| h == name).unwrap()
 }
 
-fn table(dir: &Path, name: &str, args: &[&str]) -> PathBuf {
-    let out = dir.join(name);
+/// `table --out <out> <args> <extra>`, run to the end or not.
+fn run_table(out: &Path, args: &[&str], extra: &[&str]) -> Output {
     let mut all = vec!["table", "--out", out.to_str().unwrap()];
     all.extend_from_slice(args);
-    let o = slipsearch(&all);
+    all.extend_from_slice(extra);
+    slipsearch(&all)
+}
+
+fn table(dir: &Path, name: &str, args: &[&str]) -> PathBuf {
+    let out = dir.join(name);
+    let o = run_table(&out, args, &[]);
     assert!(
         o.status.success(),
         "{:?}: {}",
@@ -185,7 +184,6 @@ fn failed_cells_are_rows_and_the_batch_goes_on() {
 fn bad_grids_and_paths_write_nothing() {
     let dir = scratch("bad");
     let out = dir.join("g.csv");
-    let o = out.to_str().unwrap().to_owned();
     let cases: [(&[&str], &str); 8] = [
         (&["--heights", "1.5:0.5:0.1", "--vels", "0"], "inverted"),
         (&["--heights", "", "--vels", "0"], "empty"),
@@ -206,9 +204,7 @@ fn bad_grids_and_paths_write_nothing() {
         ),
     ];
     for (args, words) in cases {
-        let mut all = vec!["table", "--out", o.as_str()];
-        all.extend_from_slice(args);
-        let r = slipsearch(&all);
+        let r = run_table(&out, args, &[]);
         let err = String::from_utf8_lossy(&r.stderr);
         assert_eq!(r.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(words), "{args:?}: {err}");
@@ -360,12 +356,7 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
     ];
     let whole = table(&dir, "whole.csv", &grid);
     let out = dir.join("t.csv");
-    let run = |extra: &[&str]| {
-        let mut a = vec!["table", "--out", out.to_str().unwrap()];
-        a.extend_from_slice(&grid);
-        a.extend_from_slice(extra);
-        slipsearch(&a)
-    };
+    let run = |extra: &[&str]| run_table(&out, &grid, extra);
     // Interrupted after 3 of 9 height rows: nothing under the final name.
     let o = run(&["--interrupt-after", "3"]);
     assert_eq!(o.status.code(), Some(1));
@@ -413,15 +404,7 @@ fn plots_from_the_command_line() {
     let text = std::fs::read_to_string(&svg).unwrap();
     assert!(text.trim_end().ends_with("</svg>") && text.contains("u* (deg)"));
     let png = dir.join("o.png");
-    let o = slipsearch(&[
-        "orbit",
-        "--height",
-        "1.1",
-        "--vel",
-        "0.5",
-        "--plot",
-        png.to_str().unwrap(),
-    ]);
+    let o = slipsearch(&command_line("orbit", &["--plot", png.to_str().unwrap()]));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(&std::fs::read(&png).unwrap()[..8], b"\x89PNG\r\n\x1a\n");
     // An unknown format is bad input, refused before any work.
@@ -488,9 +471,7 @@ fn output_checks_and_a_torn_journal() {
     ];
     let d = dir.join("isdir");
     std::fs::create_dir(&d).unwrap();
-    let mut a = vec!["table", "--out", d.to_str().unwrap()];
-    a.extend_from_slice(&grid);
-    let o = slipsearch(&a);
+    let o = run_table(&d, &grid, &[]);
     assert_eq!(
         o.status.code(),
         Some(2),
@@ -501,12 +482,7 @@ fn output_checks_and_a_torn_journal() {
 
     let whole = table(&dir, "whole.csv", &grid);
     let out = dir.join("t.csv");
-    let run = |extra: &[&str]| {
-        let mut a = vec!["table", "--out", out.to_str().unwrap()];
-        a.extend_from_slice(&grid);
-        a.extend_from_slice(extra);
-        slipsearch(&a)
-    };
+    let run = |extra: &[&str]| run_table(&out, &grid, extra);
     assert_eq!(run(&["--interrupt-after", "4"]).status.code(), Some(1));
     let journal = dir.join("t.csv.journal");
     let text = std::fs::read_to_string(&journal).unwrap();

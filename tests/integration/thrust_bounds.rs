@@ -4,7 +4,8 @@
 
 use microlp::{ComparisonOp, OptimizationDirection, Problem};
 use slipsearch::rigid::airframe::{thrust_bounds, Airframe, BoundsError, Moment, ThrustBounds};
-use std::process::Command;
+
+use crate::util::{slipsearch, Rng};
 
 /// Agreement with the simplex solver (N): its own tolerance is about 1e-9
 /// relative; ours is exact up to the rounding of a few sums.
@@ -32,19 +33,6 @@ fn lp(frame: &Airframe, m: &Moment, dir: OptimizationDirection, cap: Option<f64>
         Ok(outcome) => Some(outcome.into_solution().ok()?.objective()),
         Err(microlp::Error::Infeasible) => None,
         Err(e) => panic!("microlp: {e:?}"),
-    }
-}
-
-/// xorshift64*: reproducible random numbers without a dependency.
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let u = (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * u
     }
 }
 
@@ -142,6 +130,30 @@ fn pogox_bounds(m: Moment, cap: Option<f64>) -> Result<ThrustBounds, BoundsError
     thrust_bounds(&Airframe::pogox(), &m, cap)
 }
 
+/// A moment about the roll axis alone (N·m).
+fn roll_moment(roll: f64) -> Moment {
+    Moment {
+        roll,
+        ..Moment::default()
+    }
+}
+
+/// A moment about the pitch axis alone (N·m).
+fn pitch_moment(pitch: f64) -> Moment {
+    Moment {
+        pitch,
+        ..Moment::default()
+    }
+}
+
+/// A moment about the yaw axis alone (N·m).
+fn yaw_moment(yaw: f64) -> Moment {
+    Moment {
+        yaw,
+        ..Moment::default()
+    }
+}
+
 #[test]
 fn zero_moment_spans_zero_to_four_rotors() {
     let f = Airframe::pogox().rotor_max;
@@ -162,14 +174,7 @@ fn pure_roll_by_hand() {
     // off, greatest 4 f_max − L/a with the left ones at f_max.
     let roll = 0.5;
     let a = 0.165 / 2f64.sqrt();
-    let b = pogox_bounds(
-        Moment {
-            roll,
-            ..Moment::default()
-        },
-        None,
-    )
-    .unwrap();
+    let b = pogox_bounds(roll_moment(roll), None).unwrap();
     let each = roll / (2.0 * a); // 2.142857… N
     assert!((b.f_min - roll / a).abs() <= EXACT, "{b:?}");
     assert!((b.f_max - (40.0 - roll / a)).abs() <= EXACT, "{b:?}");
@@ -186,14 +191,7 @@ fn pure_roll_by_hand() {
         );
     }
     // Negative roll mirrors it onto rotors 1 and 4.
-    let b = pogox_bounds(
-        Moment {
-            roll: -roll,
-            ..Moment::default()
-        },
-        None,
-    )
-    .unwrap();
+    let b = pogox_bounds(roll_moment(-roll), None).unwrap();
     assert!((b.rotors_at_f_min[0] - each).abs() <= EXACT && b.rotors_at_f_min[1] == 0.0);
 }
 
@@ -202,14 +200,7 @@ fn pure_yaw_by_hand() {
     // Yaw N > 0 from the counter-clockwise rotors 1 and 2: N/(2 c_τ) each.
     let yaw = 0.08;
     let c = 0.016;
-    let b = pogox_bounds(
-        Moment {
-            yaw,
-            ..Moment::default()
-        },
-        None,
-    )
-    .unwrap();
+    let b = pogox_bounds(yaw_moment(yaw), None).unwrap();
     assert!((b.f_min - yaw / c).abs() <= EXACT, "{b:?}"); // 5 N
     assert!((b.rotors_at_f_min[0] - 2.5).abs() <= EXACT && b.rotors_at_f_min[2] == 0.0);
 }
@@ -220,26 +211,12 @@ fn largest_roll_leaves_one_thrust_and_more_is_infeasible() {
     // exactly, the only allocation.
     let a = 0.165 / 2f64.sqrt();
     let roll = 20.0 * a;
-    let b = pogox_bounds(
-        Moment {
-            roll,
-            ..Moment::default()
-        },
-        None,
-    )
-    .unwrap();
+    let b = pogox_bounds(roll_moment(roll), None).unwrap();
     assert!(
         (b.f_min - 20.0).abs() <= EXACT && (b.f_max - 20.0).abs() <= EXACT,
         "{b:?}"
     );
-    let e = pogox_bounds(
-        Moment {
-            roll: roll * 1.001,
-            ..Moment::default()
-        },
-        None,
-    )
-    .unwrap_err();
+    let e = pogox_bounds(roll_moment(roll * 1.001), None).unwrap_err();
     assert!(matches!(e, BoundsError::MomentInfeasible { .. }), "{e}");
 }
 
@@ -294,14 +271,7 @@ fn bad_airframes_are_refused_by_name() {
             e => panic!("{name}: {e}"),
         }
     }
-    let e = pogox_bounds(
-        Moment {
-            pitch: f64::INFINITY,
-            ..Moment::default()
-        },
-        None,
-    )
-    .unwrap_err();
+    let e = pogox_bounds(pitch_moment(f64::INFINITY), None).unwrap_err();
     assert!(
         matches!(e, BoundsError::Invalid { field: "pitch", .. }),
         "{e}"
@@ -324,10 +294,7 @@ fn bad_airframes_are_refused_by_name() {
 // ---------------------------------------------------------------------
 
 fn run(args: &[&str]) -> (Option<i32>, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_slipsearch"))
-        .args(args)
-        .output()
-        .expect("cannot start the slipsearch binary");
+    let out = slipsearch(args);
     let stderr = String::from_utf8(out.stderr).unwrap();
     assert!(!stderr.contains("panicked"), "{stderr}");
     (

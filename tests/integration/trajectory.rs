@@ -6,21 +6,16 @@ use slipsearch::model::map::PoincareMap;
 use slipsearch::model::phases::Phase;
 use slipsearch::model::trajectory::sample_step;
 use slipsearch::params::Params;
-use slipsearch::solve::orbit::{self, Guess, OrbitRequest, SolverSettings};
+
+use crate::fixtures::{solve_orbit, H_D, REQUEST};
 
 #[test]
 fn impulses_balance_over_a_periodic_hop() {
     let p = Params::pogox();
     let mut map = PoincareMap::new(p);
-    let o = orbit::solve(
-        &mut map,
-        OrbitRequest { h_d: 1.1, v_d: 0.5 },
-        Guess::NeutralPoint,
-        &SolverSettings::default(),
-    )
-    .unwrap();
+    let o = solve_orbit(&mut map, REQUEST).unwrap();
     let dt = 1e-5;
-    let (report, samples) = sample_step(&mut map, o.apex(), o.u_star, 1.1, dt).unwrap();
+    let (report, samples) = sample_step(&mut map, o.apex(), o.u_star, H_D, dt).unwrap();
     // Phases in order, time on the grid.
     let order = |ph: Phase| match ph {
         Phase::Descent => 0,
