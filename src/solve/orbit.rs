@@ -252,6 +252,14 @@ impl Orbit {
     }
 }
 
+/// Whether an apex at height `h` (m) is above the touchdown height: the
+/// foot, a leg length `l0` below the body at a vertical leg, starts in the
+/// air. A periodic orbit needs `h_d > l0`; [`solve`] refuses any other
+/// request.
+pub fn apex_above_touchdown(p: &crate::params::Params, h: f64) -> bool {
+    h > p.l0
+}
+
 /// Finds the periodic orbit for `request`.
 pub fn solve(
     map: &mut PoincareMap,
@@ -265,7 +273,7 @@ pub fn solve(
             what: "height and velocity must be finite",
         });
     }
-    if request.h_d <= p.l0 {
+    if !apex_above_touchdown(&p, request.h_d) {
         return Err(OrbitError::InvalidRequest {
             what: "the apex height must be above the leg length l0 (the touchdown height)",
         });

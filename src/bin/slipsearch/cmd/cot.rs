@@ -1,13 +1,14 @@
 //! `slipsearch cot`: the cost of transport of hopping against flying over a
 //! sweep of thrust-to-weight ratios (MODEL.md §11, paper Fig. 5 c).
 
-use crate::{emit, finite, params, print_json, Failure, ModelArgs};
+use crate::cli::{distinct_out_and_plot, finite, params, plot_format, ModelArgs};
+use crate::failure::{plot_failure, Failure};
+use crate::stdout::{emit, print_json};
 use clap::{Args, ValueEnum};
-use slipsearch::analysis::cot::{
-    self, CotError, CotJson, CotPoint, CotRequest, FlightController, Start,
-};
+use slipsearch::analysis::cot::{self, CotError, CotJson, CotRequest, FlightController, Start};
 use slipsearch::io::AtomicFile;
-use slipsearch::plot::{self, Format};
+use slipsearch::plot;
+use slipsearch::report;
 use slipsearch::table::grid::Axis;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -62,16 +63,9 @@ pub(crate) fn run(args: CotArgs) -> Result<ExitCode, Failure> {
     let input = Failure::Input;
     let p = params(&args.model.params)?;
     if let Some(path) = &args.plot {
-        Format::from_path(path).map_err(|e| input(e.to_string()))?;
+        plot_format(path)?;
     }
-    if let (Some(out), Some(plot)) = (&args.out, &args.plot) {
-        if out == plot {
-            return Err(input(format!(
-                "--out and --plot both name {}: give each its own file",
-                out.display()
-            )));
-        }
-    }
+    distinct_out_and_plot(args.out.as_deref(), args.plot.as_deref())?;
     let twrs = Axis::parse("twr", &args.twr)
         .map_err(|e| input(e.to_string()))?
         .values;
@@ -120,60 +114,14 @@ pub(crate) fn run(args: CotArgs) -> Result<ExitCode, Failure> {
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &args.plot {
-        plot::plot_cot(&points, &request, path).map_err(|e| match e {
-            plot::PlotError::Io { .. } | plot::PlotError::Format { .. } => {
-                Failure::Input(e.to_string())
-            }
-            _ => Failure::Solve(e.to_string()),
-        })?;
+        plot::plot_cot(&points, &request, path).map_err(plot_failure)?;
         eprintln!("wrote {}", path.display());
     }
     if args.model.json {
         let rows: Vec<CotJson> = points.iter().map(CotJson::from).collect();
         print_json(&rows)?;
     } else {
-        emit(&text(&points, &request, p.m, p.g))?;
+        emit(&report::cot::text(&points, &request, p.m, p.g))?;
     }
     Ok(ExitCode::SUCCESS)
-}
-
-fn text(points: &[CotPoint], r: &CotRequest, m: f64, g: f64) -> String {
-    let mut out = format!(
-        "cost of transport COT = ∫|F| dt / (L m g): m = {m} kg, g = {g} m/s², {} m/s for {} s \
-         from {}, hopping apex / flight altitude {} m\n\
-         hopping: closed loop with F_min = 0; flying: point mass with |F| ≤ F_max\n\
-         \x20   TWR   F_max (N)   COT hop   L hop (m)   COT fly   L fly (m)\n",
-        r.v_d,
-        r.duration,
-        match r.start {
-            Start::Rest => "rest",
-            Start::Cruise => "cruise",
-        },
-        r.h_d
-    );
-    let cell = |x: Option<f64>| x.map_or_else(|| "-".to_owned(), |v| format!("{v:.4}"));
-    let mut reasons = Vec::new();
-    for p in points {
-        out += &format!(
-            "  {:>5}  {:>10.3}  {:>8}  {:>10.3}  {:>8}  {:>10.3}\n",
-            p.twr,
-            p.f_max,
-            cell(p.hop.cot()),
-            p.hop.distance,
-            cell(p.fly.cot()),
-            p.fly.distance
-        );
-        for (mode, run) in [("hopping", &p.hop), ("flying", &p.fly)] {
-            if let Err(why) = &run.cot {
-                reasons.push(format!("  TWR {}: {mode} infeasible: {why}\n", p.twr));
-            }
-        }
-    }
-    if !reasons.is_empty() {
-        out += "infeasible (-):\n";
-        for r in reasons {
-            out += &r;
-        }
-    }
-    out
 }

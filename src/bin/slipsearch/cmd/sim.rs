@@ -1,9 +1,11 @@
 //! `slipsearch sim`: the closed-loop simulation from the command line.
 
-use crate::{emit, finite, params, plot_failure, print_json, Failure, ModelArgs};
+use crate::cli::{finite, params, plot_format, ModelArgs};
+use crate::failure::{plot_failure, Failure};
+use crate::stdout::{emit, print_json};
 use clap::Args;
 use slipsearch::controller::{Gains, Target};
-use slipsearch::plot::{self, Format};
+use slipsearch::plot;
 use slipsearch::report::sim as output;
 use slipsearch::sim::{self, spec, Ground, Scenario};
 use slipsearch::table::batch;
@@ -101,7 +103,7 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
     let input = Failure::Input;
     let p = params(&args.model.params)?;
     if let Some(path) = &args.plot {
-        Format::from_path(path).map_err(|e| input(e.to_string()))?;
+        plot_format(path)?;
     }
     let target = Target {
         h_d: finite("height", args.height)?,

@@ -1,0 +1,70 @@
+//! What several commands share: the parameter flags, the numbers and paths
+//! they check the same way.
+
+use crate::failure::Failure;
+use clap::Args;
+use slipsearch::params::Params;
+use slipsearch::plot::Format;
+use std::path::{Path, PathBuf};
+
+/// `--params FILE` and `--set KEY=VALUE`: the model's parameters.
+#[derive(Args)]
+pub(crate) struct ParamArgs {
+    /// Parameter file (TOML, keys as `slipsearch params` prints them);
+    /// keys it leaves out keep the pogox values.
+    #[arg(long, value_name = "FILE")]
+    pub(crate) params: Option<PathBuf>,
+    /// Override one parameter, e.g. --set k=6000 --set swing=hold (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub(crate) sets: Vec<String>,
+}
+
+/// The parameter flags and `--json`.
+#[derive(Args)]
+pub(crate) struct ModelArgs {
+    #[command(flatten)]
+    pub(crate) params: ParamArgs,
+    /// Print one JSON object instead of the summary.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+/// The parameters the flags give: the pogox values, then the file, then
+/// each `--set`.
+pub(crate) fn params(args: &ParamArgs) -> Result<Params, Failure> {
+    Params::resolve(args.params.as_deref(), &args.sets).map_err(|e| Failure::Input(e.to_string()))
+}
+
+/// `value` of the option `--name` if it is finite.
+pub(crate) fn finite(name: &str, value: f64) -> Result<f64, Failure> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Failure::Input(format!(
+            "--{name} must be a finite number, got {value}"
+        )))
+    }
+}
+
+/// Checks that a plot can be drawn to `path` (a known extension), before
+/// any work.
+pub(crate) fn plot_format(path: &Path) -> Result<(), Failure> {
+    Format::from_path(path).map_err(|e| Failure::Input(e.to_string()))?;
+    Ok(())
+}
+
+/// Refuses `--out` and `--plot` naming the same file.
+pub(crate) fn distinct_out_and_plot(
+    out: Option<&Path>,
+    plot: Option<&Path>,
+) -> Result<(), Failure> {
+    if let (Some(out), Some(plot)) = (out, plot) {
+        if out == plot {
+            return Err(Failure::Input(format!(
+                "--out and --plot both name {}: give each its own file",
+                out.display()
+            )));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,66 @@
+//! `slipsearch map`: one evaluation of the apex-to-apex Poincaré map.
+
+use crate::cli::{finite, params, ModelArgs};
+use crate::failure::Failure;
+use crate::stdout::{emit, print_json};
+use clap::Args;
+use slipsearch::model::map::{Apex, MapError, PoincareMap};
+use slipsearch::params::parse_angle;
+use slipsearch::report::orbit::MapSummary;
+use std::process::ExitCode;
+
+/// The options of `slipsearch map`.
+#[derive(Args)]
+pub(crate) struct MapArgs {
+    /// Apex height z (m).
+    #[arg(long, allow_hyphen_values = true)]
+    z: f64,
+    /// Apex forward velocity xd (m/s).
+    #[arg(long, allow_hyphen_values = true)]
+    vel: f64,
+    /// Touchdown angle from the vertical, foot ahead positive: radians,
+    /// or degrees with a `deg` suffix (e.g. 2deg).
+    #[arg(long, allow_hyphen_values = true)]
+    u: String,
+    /// Desired apex height of the energy controller h_d (m) (default: z).
+    #[arg(long, allow_hyphen_values = true)]
+    height: Option<f64>,
+    #[command(flatten)]
+    model: ModelArgs,
+}
+
+/// Runs the command: 0 on a step, 1 when the step itself fails.
+pub(crate) fn run(args: MapArgs) -> Result<ExitCode, Failure> {
+    let MapArgs {
+        z,
+        vel,
+        u,
+        height,
+        model,
+    } = args;
+    let p = params(&model.params)?;
+    let apex = Apex {
+        z: finite("z", z)?,
+        xd: finite("vel", vel)?,
+    };
+    let u = parse_angle(&u).ok_or_else(|| {
+        Failure::Input(format!(
+            "--u `{u}` is not an angle: give radians (0.036) or degrees (2deg)"
+        ))
+    })?;
+    let h_d = finite("height", height.unwrap_or(apex.z))?;
+    let mut map = PoincareMap::new(p);
+    let step = map.step(apex, u, h_d).map_err(|e| match e {
+        MapError::ApexBelowTouchdown { .. }
+        | MapError::AngleOutOfRange { .. }
+        | MapError::NonFiniteInput { .. } => Failure::Input(e.to_string()),
+        _ => Failure::Solve(e.to_string()),
+    })?;
+    let summary = MapSummary::new(apex, u, h_d, step);
+    if model.json {
+        print_json(&summary)?;
+    } else {
+        emit(&summary.text(&p))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}

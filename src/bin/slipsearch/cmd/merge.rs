@@ -1,0 +1,29 @@
+//! `slipsearch merge`: the shares of a sharded table joined into one.
+
+use crate::failure::Failure;
+use clap::Args;
+use slipsearch::table::batch;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// The options of `slipsearch merge`.
+#[derive(Args)]
+pub(crate) struct MergeArgs {
+    /// The shares' CSV files (their .json sidecars beside them).
+    #[arg(required = true)]
+    parts: Vec<PathBuf>,
+    /// The joined table; its sidecar goes beside it.
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+}
+
+/// Runs the command: 0 when the joined table is written.
+pub(crate) fn run(args: MergeArgs) -> Result<ExitCode, Failure> {
+    let MergeArgs { parts, out } = args;
+    batch::merge(&parts, &out).map_err(|e| match e {
+        batch::TableWriteError::Merge { .. } => Failure::Input(e.to_string()),
+        _ => Failure::Solve(e.to_string()),
+    })?;
+    eprintln!("joined {} shares into {}", parts.len(), out.display());
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,104 @@
+//! `slipsearch orbit`: one periodic orbit with its S2S dynamics.
+
+use crate::cli::{finite, params, plot_format, ModelArgs};
+use crate::failure::{plot_failure, Failure};
+use crate::stdout::{emit, print_json};
+use clap::Args;
+use slipsearch::model::map::PoincareMap;
+use slipsearch::model::trajectory;
+use slipsearch::plot;
+use slipsearch::report::orbit::OrbitSummary;
+use slipsearch::solve::orbit::{self, Guess, OrbitError, OrbitRequest, SolverSettings};
+use slipsearch::solve::s2s;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// The options of `slipsearch orbit`.
+#[derive(Args)]
+pub(crate) struct OrbitArgs {
+    /// Desired apex height h_d (m).
+    #[arg(long, allow_hyphen_values = true)]
+    height: f64,
+    /// Desired apex forward velocity v_d (m/s).
+    #[arg(long, allow_hyphen_values = true)]
+    vel: f64,
+    /// Also draw the orbit (path with the leg at touchdown and liftoff,
+    /// leg angle, thrust with its bounds, ground force) to FILE (.svg or
+    /// .png).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    model: ModelArgs,
+}
+
+/// Runs the command: 0 on a converged orbit, 1 when Newton did not
+/// converge (the best iterate is printed).
+pub(crate) fn run(args: OrbitArgs) -> Result<ExitCode, Failure> {
+    let OrbitArgs {
+        height,
+        vel,
+        plot: plot_path,
+        model,
+    } = args;
+    let p = params(&model.params)?;
+    if let Some(path) = &plot_path {
+        plot_format(path)?;
+    }
+    let request = OrbitRequest {
+        h_d: finite("height", height)?,
+        v_d: finite("vel", vel)?,
+    };
+    if !orbit::apex_above_touchdown(&p, request.h_d) {
+        return Err(Failure::Input(format!(
+            "--height {:?} m is not above the touchdown height: the apex must be higher \
+             than the leg length l0 = {} m",
+            request.h_d, p.l0
+        )));
+    }
+    let mut map = PoincareMap::new(p);
+    let orbit = orbit::solve(
+        &mut map,
+        request,
+        Guess::NeutralPoint,
+        &SolverSettings::default(),
+    )
+    .map_err(|e| match e {
+        OrbitError::InvalidRequest { .. } | OrbitError::Conservative => {
+            Failure::Input(e.to_string())
+        }
+        _ => Failure::Solve(e.to_string()),
+    })?;
+    let lin = s2s::linearize(&mut map, &orbit, SolverSettings::default().fd);
+    if let Err(e) = &lin {
+        eprintln!("warning: S2S linearisation failed: {e}");
+    }
+    let summary = OrbitSummary::new(&orbit, lin.as_ref().ok(), map.work());
+    if model.json {
+        print_json(&summary)?;
+    } else {
+        emit(&summary.text(&p))?;
+    }
+    for w in &summary.warnings {
+        if model.json {
+            eprintln!("warning: {w}");
+        }
+    }
+    if let Some(path) = &plot_path {
+        let (report, samples) =
+            trajectory::sample_step(&mut map, orbit.apex(), orbit.u_star, request.h_d, 1e-3)
+                .map_err(|e| Failure::Solve(e.to_string()))?;
+        plot::plot_orbit(&report, &samples, &p, path).map_err(plot_failure)?;
+        eprintln!("wrote {}", path.display());
+    }
+    if orbit.converged {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        eprintln!(
+            "error: the orbit solve did not converge (residual {:.1e} > {:.0e}); the best \
+             iterate is printed",
+            orbit.residual,
+            orbit::RESIDUAL_TOL
+        );
+        Ok(ExitCode::from(1))
+    }
+}

@@ -1,0 +1,29 @@
+//! `slipsearch plot`: heatmaps of a gain table.
+
+use crate::cli::plot_format;
+use crate::failure::Failure;
+use clap::Args;
+use slipsearch::plot;
+use slipsearch::table::load::GainTable;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// The options of `slipsearch plot`.
+#[derive(Args)]
+pub(crate) struct PlotArgs {
+    /// The gain table (CSV from `slipsearch table`).
+    table: PathBuf,
+    /// The picture to write (.svg or .png).
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+}
+
+/// Runs the command: 0 when the picture is written.
+pub(crate) fn run(args: PlotArgs) -> Result<ExitCode, Failure> {
+    let PlotArgs { table, out } = args;
+    plot_format(&out)?;
+    let gains = GainTable::from_csv_path(&table).map_err(|e| Failure::Input(e.to_string()))?;
+    plot::plot_table(&gains, &out).map_err(|e| Failure::Input(e.to_string()))?;
+    eprintln!("wrote {}", out.display());
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,147 @@
+//! `slipsearch table`: a gain table solved over a grid, written as CSV with
+//! a JSON sidecar, resumable and shardable.
+
+use crate::cli::{params, ParamArgs};
+use crate::failure::Failure;
+use crate::progress::ProgressBar;
+use clap::Args;
+use slipsearch::report::table::TableRun;
+use slipsearch::solve::orbit;
+use slipsearch::table::batch::{self, Job, Progress, Shard};
+use slipsearch::table::grid::{Axis, Grid};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// The options of `slipsearch table`.
+#[derive(Args)]
+pub(crate) struct TableArgs {
+    /// Apex heights h_d (m): START:STOP:STEP or a list a,b,c.
+    #[arg(long, allow_hyphen_values = true)]
+    heights: String,
+    /// Apex velocities v_d (m/s): START:STOP:STEP or a list a,b,c.
+    #[arg(long, allow_hyphen_values = true)]
+    vels: String,
+    /// Output CSV; the sidecar goes beside it with the extension .json.
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Allow a grid of more than a million cells.
+    #[arg(long)]
+    force: bool,
+    /// Solve share I of N of the height rows (e.g. 3/8), for a cluster;
+    /// join the shares with `slipsearch merge`.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// Continue an interrupted run of the same command (same --out)
+    /// without recomputing the rows it finished.
+    #[arg(long)]
+    resume: bool,
+    /// Testing: stop after this many height rows, as if interrupted.
+    #[arg(long, hide = true)]
+    interrupt_after: Option<usize>,
+    #[command(flatten)]
+    params: ParamArgs,
+}
+
+/// Runs the command: 0 when the table is complete, 1 when it was stopped
+/// (`--interrupt-after`) and can be resumed.
+pub(crate) fn run(args: TableArgs) -> Result<ExitCode, Failure> {
+    let TableArgs {
+        heights,
+        vels,
+        out,
+        threads,
+        force,
+        shard,
+        resume,
+        interrupt_after,
+        params: param_args,
+    } = args;
+    let p = params(&param_args)?;
+    let input = |e: slipsearch::table::grid::GridError| Failure::Input(e.to_string());
+    let grid = Grid::new(
+        Axis::parse("heights", &heights).map_err(input)?,
+        Axis::parse("vels", &vels).map_err(input)?,
+        force,
+    )
+    .map_err(input)?;
+    if let Some(h) = grid
+        .heights
+        .values
+        .iter()
+        .find(|&&h| !orbit::apex_above_touchdown(&p, h))
+    {
+        return Err(Failure::Input(format!(
+            "--heights includes {h:?} m, not above the touchdown height l0 = {} m",
+            p.l0
+        )));
+    }
+    let threads = match threads {
+        Some(0) => return Err(Failure::Input("--threads must be at least 1".into())),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let shard = match shard {
+        None => Shard::WHOLE,
+        Some(text) => Shard::parse(&text).ok_or_else(|| {
+            Failure::Input(format!(
+                "--shard `{text}` is not I/N with 1 ≤ I ≤ N, e.g. --shard 3/8"
+            ))
+        })?,
+    };
+    if shard.count > grid.heights.len() {
+        return Err(Failure::Input(format!(
+            "--shard {}/{}: the grid has only {} heights to share",
+            shard.index,
+            shard.count,
+            grid.heights.len()
+        )));
+    }
+    if batch::sidecar_path(&out) == out {
+        return Err(Failure::Input(format!(
+            "--out {} would be overwritten by its JSON sidecar: give the table a .csv name",
+            out.display()
+        )));
+    }
+    let job = Job {
+        params: &p,
+        grid: &grid,
+        shard,
+        threads,
+    };
+    // The files are created (or reopened) before any work, so an
+    // unwritable place fails at once with nothing written.
+    let write_err = |e: batch::TableWriteError| Failure::Input(e.to_string());
+    let mut progress = if resume {
+        Progress::resume(&job, &out).map_err(write_err)?
+    } else {
+        Progress::start(&job, &out).map_err(write_err)?
+    };
+    let started = std::time::Instant::now();
+    let solve_err = |e: batch::TableWriteError| Failure::Solve(e.to_string());
+    let rows = shard.rows(grid.heights.len());
+    let already = (progress.next_row() - rows.start) * grid.vels.len();
+    let mut bar = ProgressBar::new(rows.len() * grid.vels.len(), already);
+    let complete = batch::run(&job, &mut progress, interrupt_after, |done| bar.show(done))
+        .map_err(solve_err)?;
+    bar.clear();
+    if !complete {
+        progress.interrupt().map_err(solve_err)?;
+        eprintln!("stopped as asked; continue with --resume");
+        return Ok(ExitCode::from(1));
+    }
+    let summary = progress.finish(&job, &out).map_err(solve_err)?;
+    let run = TableRun {
+        cells: summary.cells,
+        failed: summary.failed.len(),
+        flagged: summary.flagged.len(),
+        seconds: started.elapsed().as_secs_f64(),
+        threads,
+        table: &out,
+        sidecar: &batch::sidecar_path(&out),
+    };
+    eprintln!("{}", run.text());
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,84 @@
+//! `slipsearch thrust-bounds`: the total-thrust bounds of an X quadrotor
+//! for one body moment.
+
+use crate::cli::{params, ModelArgs};
+use crate::failure::Failure;
+use crate::stdout::{emit, print_json};
+use clap::Args;
+use slipsearch::report::thrust_bounds::ThrustBoundsSummary;
+use slipsearch::rigid::airframe::{self, Airframe, BoundsError, Moment};
+use std::process::ExitCode;
+
+/// The options of `slipsearch thrust-bounds`.
+#[derive(Args)]
+pub(crate) struct ThrustBoundsArgs {
+    /// Roll moment about body x (N·m), positive rolling the right side
+    /// down (FRD).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    roll: f64,
+    /// Pitch moment about body y (N·m), positive nose up.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pitch: f64,
+    /// Yaw moment about body z (N·m), positive nose right.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    yaw: f64,
+    /// Arm length, centre to rotor (m) [PogoX: 0.165].
+    #[arg(long, allow_hyphen_values = true)]
+    arm: Option<f64>,
+    /// Least thrust of one rotor (N) [PogoX: 0].
+    #[arg(long, allow_hyphen_values = true)]
+    rotor_min: Option<f64>,
+    /// Greatest thrust of one rotor (N) [PogoX: 10].
+    #[arg(long, allow_hyphen_values = true)]
+    rotor_max: Option<f64>,
+    /// Yaw-moment coefficient: rotor drag torque per thrust (m)
+    /// [PogoX: 0.016].
+    #[arg(long, allow_hyphen_values = true)]
+    c_tau: Option<f64>,
+    #[command(flatten)]
+    model: ModelArgs,
+}
+
+/// A bounds error as a command-line failure: a bad airframe value names its
+/// option (exit 2); a moment the rotors cannot realise exits 1.
+fn bounds_failure(e: BoundsError) -> Failure {
+    match &e {
+        BoundsError::Invalid { field, .. } => {
+            Failure::Input(format!("--{}: {e}", field.replace('_', "-")))
+        }
+        _ => Failure::Solve(e.to_string()),
+    }
+}
+
+/// Runs the command: 0 with the bounds, 1 when the moment cannot be
+/// realised.
+pub(crate) fn run(args: ThrustBoundsArgs) -> Result<ExitCode, Failure> {
+    let ThrustBoundsArgs {
+        roll,
+        pitch,
+        yaw,
+        arm,
+        rotor_min,
+        rotor_max,
+        c_tau,
+        model,
+    } = args;
+    let p = params(&model.params)?;
+    let base = Airframe::pogox();
+    let frame = Airframe {
+        arm: arm.unwrap_or(base.arm),
+        rotor_min: rotor_min.unwrap_or(base.rotor_min),
+        rotor_max: rotor_max.unwrap_or(base.rotor_max),
+        c_tau: c_tau.unwrap_or(base.c_tau),
+    };
+    let moment = Moment { roll, pitch, yaw };
+    let cap = airframe::twr_cap(&p);
+    let b = airframe::thrust_bounds(&frame, &moment, Some(cap)).map_err(bounds_failure)?;
+    let summary = ThrustBoundsSummary::new(&b, cap, p.twr(), moment, frame);
+    if model.json {
+        print_json(&summary)?;
+    } else {
+        emit(&summary.text())?;
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,44 @@
+//! How a command ends when it does not succeed, and the exit code of each
+//! way: 1 for a solve or model that failed, 2 for bad input.
+
+use slipsearch::plot;
+use std::process::ExitCode;
+
+/// How a command ended.
+pub(crate) enum Failure {
+    /// Bad input: exit code 2.
+    Input(String),
+    /// A solve or model that failed, or output that could not be written:
+    /// exit code 1.
+    Solve(String),
+    /// The reader of standard output went away: stop quietly.
+    BrokenPipe,
+}
+
+/// The exit code of a command's outcome, its message (if any) written to
+/// standard error.
+pub(crate) fn exit_code(outcome: Result<ExitCode, Failure>) -> ExitCode {
+    match outcome {
+        Ok(code) => code,
+        Err(Failure::Input(msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Solve(msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(1)
+        }
+        Err(Failure::BrokenPipe) => ExitCode::SUCCESS,
+    }
+}
+
+/// A plot that could not be made: the user's path or format (exit 2), or
+/// the drawing itself (exit 1).
+pub(crate) fn plot_failure(e: plot::PlotError) -> Failure {
+    match e {
+        plot::PlotError::Io { .. } | plot::PlotError::Format { .. } => {
+            Failure::Input(e.to_string())
+        }
+        _ => Failure::Solve(e.to_string()),
+    }
+}
