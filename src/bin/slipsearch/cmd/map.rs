@@ -31,24 +31,18 @@ pub(crate) struct MapArgs {
 
 /// Runs the command: 0 on a step, 1 when the step itself fails.
 pub(crate) fn run(args: MapArgs) -> Result<ExitCode, Failure> {
-    let MapArgs {
-        z,
-        vel,
-        u,
-        height,
-        model,
-    } = args;
-    let p = params(&model.params)?;
+    let p = params(&args.model.params)?;
     let apex = Apex {
-        z: finite("z", z)?,
-        xd: finite("vel", vel)?,
+        z: finite("z", args.z)?,
+        xd: finite("vel", args.vel)?,
     };
-    let u = parse_angle(&u).ok_or_else(|| {
+    let u = parse_angle(&args.u).ok_or_else(|| {
         Failure::Input(format!(
-            "--u `{u}` is not an angle: give radians (0.036) or degrees (2deg)"
+            "--u `{}` is not an angle: give radians (0.036) or degrees (2deg)",
+            args.u
         ))
     })?;
-    let h_d = finite("height", height.unwrap_or(apex.z))?;
+    let h_d = finite("height", args.height.unwrap_or(apex.z))?;
     let mut map = PoincareMap::new(p);
     let step = map.step(apex, u, h_d).map_err(|e| match e {
         MapError::ApexBelowTouchdown { .. }
@@ -57,7 +51,7 @@ pub(crate) fn run(args: MapArgs) -> Result<ExitCode, Failure> {
         _ => Failure::Solve(e.to_string()),
     })?;
     let summary = MapSummary::new(apex, u, h_d, step);
-    if model.json {
+    if args.model.json {
         print_json(&summary)?;
     } else {
         emit(&summary.text(&p))?;
