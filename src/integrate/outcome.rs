@@ -1,0 +1,67 @@
+//! What one call of the integrator is asked for and what it returns: the
+//! span, why it stopped, the end state, the work counters and the failures.
+
+use super::system::{State, MAX_EVENTS};
+
+/// Where one call of [`Dopri5::solve`] must stop or step exactly.
+#[derive(Clone, Copy, Debug)]
+pub struct Span<'a> {
+    /// Integrate no further than this time (s).
+    pub t_end: f64,
+    /// Times the integrator steps onto exactly (sorted; those outside
+    /// `(t0, t_end)` are ignored) because the right-hand side is not smooth
+    /// there. The slope is re-evaluated after each.
+    pub breakpoints: &'a [f64],
+    /// Largest step allowed (s).
+    pub h_max: f64,
+}
+
+/// Why [`Dopri5::solve`] returned.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stop {
+    /// Terminal event `index` fired.
+    Event(usize),
+    /// `t_end` was reached.
+    End,
+}
+
+/// The end of one call of [`Dopri5::solve`].
+#[derive(Clone, Copy, Debug)]
+pub struct Outcome<const N: usize> {
+    /// Why it stopped.
+    pub stop: Stop,
+    /// Time reached (s).
+    pub t: f64,
+    /// State at `t`.
+    pub y: State<N>,
+}
+
+/// Work counters, accumulated over calls until [`Dopri5::reset_stats`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Right-hand-side evaluations.
+    pub rhs_evals: usize,
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+    /// Guard evaluations (sampling and root finding).
+    pub guard_evals: usize,
+}
+
+/// Integration failures. Each carries the time at which it happened.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum IntegrateError {
+    /// The step size control asked for a step below `h_min`.
+    #[error("integration step fell to {h:e} s (below the limit) at t = {t:?} s")]
+    StepSizeTooSmall { t: f64, h: f64 },
+    /// The right-hand side produced a non-finite value.
+    #[error("the right-hand side is not finite at t = {t:?} s")]
+    NonFinite { t: f64 },
+    /// More than `max_steps` accepted steps.
+    #[error("more than {steps} integration steps without reaching t = {t_end:?} s")]
+    TooManySteps { steps: usize, t_end: f64 },
+    /// The system declares more guards than [`MAX_EVENTS`].
+    #[error("a system may have at most {MAX_EVENTS} guards, this one has {count}")]
+    TooManyEvents { count: usize },
+}

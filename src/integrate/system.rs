@@ -1,0 +1,48 @@
+//! What the integrator integrates: the state type, the [`System`] trait
+//! (right-hand side, guards, breakpoints) and the [`Observer`] of accepted
+//! steps.
+
+use super::dense::Step;
+use super::events::EventSpec;
+use nalgebra::SVector;
+
+/// The state of an `N`-dimensional system.
+pub type State<const N: usize> = SVector<f64, N>;
+
+/// Most guards one system may have.
+pub const MAX_EVENTS: usize = 8;
+
+/// A smooth system with guards, integrated by [`Dopri5`].
+pub trait System<const N: usize> {
+    /// `dy = f(t, y)`, written in place.
+    fn rhs(&self, t: f64, y: &State<N>, dy: &mut State<N>);
+
+    /// The guards this system watches (at most [`MAX_EVENTS`]).
+    fn events(&self) -> &[EventSpec] {
+        &[]
+    }
+
+    /// The values of all guards at `(t, y)`, written to `g[..events().len()]`;
+    /// an event fires where its guard crosses zero in the direction of its
+    /// [`EventSpec`].
+    fn guards(&self, _t: f64, _y: &State<N>, _g: &mut [f64; MAX_EVENTS]) {}
+
+    /// A bound on `|g''|` of guard `index` over `[ta, tb]`, for the search of
+    /// crossings hidden inside a step; by default the event's fixed
+    /// [`EventSpec::curvature`]. A system whose guard is curved only part of
+    /// the time (a swing that ends) can give a sharper bound.
+    fn curvature(&self, index: usize, _ta: f64, _tb: f64) -> f64 {
+        self.events()[index].curvature
+    }
+}
+
+/// Receives every accepted step and every non-terminal event.
+pub trait Observer<const N: usize> {
+    /// Called once per accepted step.
+    fn step(&mut self, _step: &Step<'_, N>) {}
+    /// Called when non-terminal event `index` fires at `(t, y)`.
+    fn event(&mut self, _index: usize, _t: f64, _y: &State<N>) {}
+}
+
+/// The observer that ignores everything.
+impl<const N: usize> Observer<N> for () {}
