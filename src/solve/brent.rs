@@ -42,7 +42,23 @@ pub const MAX_ITERATIONS: usize = 400;
 ///
 /// `f` may fail: its error is returned at once. Errors of the method itself
 /// come back as `E::from(RootError)`.
-pub fn brent<E, F>(mut f: F, a: f64, b: f64, fa: f64, fb: f64, xtol: f64) -> Result<f64, E>
+pub fn brent<E, F>(f: F, a: f64, b: f64, fa: f64, fb: f64, xtol: f64) -> Result<f64, E>
+where
+    F: FnMut(f64) -> Result<f64, E>,
+    E: From<RootError>,
+{
+    brent_with_value(f, a, b, fa, fb, xtol).map(|(x, _)| x)
+}
+
+/// [`brent`], returning the root `x` with the value `f(x)` found there.
+pub fn brent_with_value<E, F>(
+    mut f: F,
+    a: f64,
+    b: f64,
+    fa: f64,
+    fb: f64,
+    xtol: f64,
+) -> Result<(f64, f64), E>
 where
     F: FnMut(f64) -> Result<f64, E>,
     E: From<RootError>,
@@ -53,10 +69,10 @@ where
         }
     }
     if fa == 0.0 {
-        return Ok(a);
+        return Ok((a, fa));
     }
     if fb == 0.0 {
-        return Ok(b);
+        return Ok((b, fb));
     }
     if (fa > 0.0) == (fb > 0.0) {
         return Err(RootError::NotBracketed { a, b, fa, fb }.into());
@@ -84,7 +100,7 @@ where
         let tol = 2.0 * f64::EPSILON * b.abs() + 0.5 * xtol;
         let m = 0.5 * (c - b);
         if m.abs() <= tol || fb == 0.0 {
-            return Ok(b);
+            return Ok((b, fb));
         }
         if e.abs() < tol || fa.abs() <= fb.abs() {
             // The last step was too small: bisect.
