@@ -41,7 +41,7 @@ impl<const N: usize> Dense<N> {
     }
 }
 
-/// One accepted step, as an [`Observer`] sees it.
+/// One accepted step, as an [`Observer`](super::Observer) sees it.
 #[derive(Clone, Copy, Debug)]
 pub struct Step<'a, const N: usize> {
     pub(super) t0: f64,

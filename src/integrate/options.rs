@@ -13,10 +13,10 @@ pub struct Options {
     pub event_tol: f64,
     /// Whether steps are bisected in search of crossings hidden between
     /// samples, for guards with a curvature bound (see
-    /// [`EventSpec::curvature`]). On by default; off only to show what it
+    /// [`EventSpec::curvature`](super::EventSpec::curvature)). On by default; off only to show what it
     /// finds.
     pub hidden_crossings: bool,
-    /// Most accepted steps in one call of [`Dopri5::solve`].
+    /// Most accepted steps in one call of [`Dopri5::solve`](super::Dopri5::solve).
     pub max_steps: usize,
     /// How many leading state components enter the error norm. Trailing
     /// components that feed nothing back (quadratures such as a work

@@ -3,7 +3,7 @@
 
 use super::system::{State, MAX_EVENTS};
 
-/// Where one call of [`Dopri5::solve`] must stop or step exactly.
+/// Where one call of [`Dopri5::solve`](super::Dopri5::solve) must stop or step exactly.
 #[derive(Clone, Copy, Debug)]
 pub struct Span<'a> {
     /// Integrate no further than this time (s).
@@ -16,7 +16,7 @@ pub struct Span<'a> {
     pub h_max: f64,
 }
 
-/// Why [`Dopri5::solve`] returned.
+/// Why [`Dopri5::solve`](super::Dopri5::solve) returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stop {
     /// Terminal event `index` fired.
@@ -25,7 +25,7 @@ pub enum Stop {
     End,
 }
 
-/// The end of one call of [`Dopri5::solve`].
+/// The end of one call of [`Dopri5::solve`](super::Dopri5::solve).
 #[derive(Clone, Copy, Debug)]
 pub struct Outcome<const N: usize> {
     /// Why it stopped.
@@ -36,7 +36,7 @@ pub struct Outcome<const N: usize> {
     pub y: State<N>,
 }
 
-/// Work counters, accumulated over calls until [`Dopri5::reset_stats`].
+/// Work counters, accumulated over calls until [`Dopri5::reset_stats`](super::Dopri5::reset_stats).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Stats {
     /// Right-hand-side evaluations.

@@ -4,7 +4,7 @@
 //! the band of angles of attack in which a stable fixed point exists.
 //!
 //! The model is the map of [`crate::model::map`] with the leg held at the
-//! touchdown angle all through flight ([`Swing::Hold`]), no damping and no
+//! touchdown angle all through flight ([`Swing::Hold`](crate::controller::swing::Swing::Hold)), no damping and no
 //! thrust (`d = 0`, `F_min = F_max = 0`, so the CLF-QP thrust is clamped to
 //! 0). It conserves the mechanical energy, so an apex is fixed by its height
 //! alone:
