@@ -31,7 +31,7 @@ pub enum NewtonStop {
 
 /// Tolerance, iteration limit and finite-difference steps.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Options {
+pub struct NewtonOptions {
     /// Stop when `‖r‖∞` is at most this.
     pub tol: f64,
     /// Most Newton iterations.
@@ -104,7 +104,7 @@ pub fn solve<E>(
     mut residual: impl FnMut([f64; 2]) -> Result<[f64; 2], E>,
     x0: [f64; 2],
     jac0: Option<[[f64; 2]; 2]>,
-    options: &Options,
+    options: &NewtonOptions,
 ) -> Result<Iterate, NewtonError<E>> {
     let [mut z, mut u] = x0;
     let mut r = residual([z, u]).map_err(|source| NewtonError::Residual { x: [z, u], source })?;
@@ -202,7 +202,7 @@ mod tests {
     /// converges to it quadratically from a nearby start.
     #[test]
     fn finds_the_root_of_a_known_system() {
-        let options = Options {
+        let options = NewtonOptions {
             tol: 1e-13,
             max_iter: 30,
             steps: [1e-6, 1e-6],
@@ -217,7 +217,7 @@ mod tests {
     /// A residual independent of `x1` has a singular Jacobian.
     #[test]
     fn a_singular_jacobian_is_an_error() {
-        let options = Options {
+        let options = NewtonOptions {
             tol: 1e-12,
             max_iter: 10,
             steps: [1e-6, 1e-6],

@@ -320,7 +320,7 @@ fn newton(
         let r = map.next_apex(Apex { z, xd: request.v_d }, u, request.h_d)?;
         Ok([r.z_next - z, r.v_next - request.v_d])
     };
-    let options = newton::Options {
+    let options = newton::NewtonOptions {
         tol: settings.tol,
         max_iter: settings.max_iter,
         steps: [settings.fd.z, settings.fd.u],
