@@ -13,7 +13,7 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
-use slipsearch::model::canonical::{BandOptions, CanonicalError, CanonicalSlip, ScanOptions};
+use slipsearch::analysis::canonical::{BandOptions, CanonicalError, CanonicalSlip, ScanOptions};
 
 fn main() -> ExitCode {
     match run() {

@@ -16,9 +16,7 @@
 //!   dense output and directional events, fixed-size and allocation-free.
 //! * [`model`]: the phases (descent, stance, ascent) as systems with their
 //!   right-hand sides and guards, the apex-to-apex Poincaré map and its
-//!   per-step report, one hop sampled for plots, and the conservative SLIP's
-//!   apex-height return map for the validation against Seyfarth et al.
-//!   (2003).
+//!   per-step report, and one hop sampled for plots.
 //! * [`solve`]: periodic orbits by Newton's method with a line search, the
 //!   step-to-step linearisation and the deadbeat gain, and Brent's bracketed
 //!   root finder.
@@ -32,7 +30,8 @@
 //!   paper's Fig. 4, a closed-loop run, the design sweep of Fig. 5 (a, b)
 //!   and the cost of transport of Fig. 5 (c), as SVG or PNG with an embedded
 //!   font.
-//! * [`io`]: the atomic writer every output file goes through.
+//! * [`io`]: the atomic writer every output file goes through, and CSV by
+//!   the `csv` crate's writer.
 //!
 //! ```
 //! use slipsearch::model::map::PoincareMap;
@@ -93,7 +92,9 @@
 //!   [`sim`] with `F_min = 0`) against level flight of a thrust-bounded
 //!   point mass (MODEL.md §11, Fig. 5 c); and the S2S dynamics `A`, `B`
 //!   fitted to logged steps by least squares, with standard errors, the
-//!   residual bound `δ_max` and the deadbeat error invariant set.
+//!   residual bound `δ_max` and the deadbeat error invariant set; and the
+//!   conservative SLIP's apex-height return map, its fixed points and stable
+//!   band, for the validation against Seyfarth et al. (2003).
 //!
 //! ```
 //! use slipsearch::analysis::design::VerticalHop;

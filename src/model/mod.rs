@@ -1,10 +1,8 @@
 //! The hybrid model and its apex-to-apex map: the three phases as systems
 //! with their right-hand sides and guards ([`phases`]), the Poincaré map and
-//! its per-step report ([`map`]), one hop sampled on a time grid
-//! ([`trajectory`]) and the conservative SLIP's apex-height return map used
-//! for validation ([`canonical`]).
+//! its per-step report ([`map`]) and one hop sampled on a time grid
+//! ([`trajectory`]).
 
-pub mod canonical;
 pub mod map;
 pub mod phases;
 pub mod trajectory;

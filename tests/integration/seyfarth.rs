@@ -4,7 +4,7 @@
 //! ground) has a stable fixed point; Seyfarth et al. (J Biomech 35:649,
 //! 2002) find self-stable running in a narrow band of angles around it.
 
-use slipsearch::model::canonical::{
+use slipsearch::analysis::canonical::{
     BandOptions, CanonicalSlip, EdgeKind, FixedPoint, ScanOptions, SlipConstants,
 };
 use slipsearch::model::map::{Apex, PoincareMap};

@@ -168,7 +168,7 @@ fn forward(report: StepReport) -> Result<StepReport, CanonicalError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::canonical::ScanOptions;
+    use crate::analysis::canonical::ScanOptions;
     use crate::params::ParamError;
 
     #[test]
