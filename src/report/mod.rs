@@ -1,5 +1,9 @@
-//! What the commands print: the text and JSON of the map and orbit
-//! ([`orbit`]) and of a closed-loop run ([`sim`]).
+//! What the commands print, one file per command: the text and JSON of the
+//! map and orbit ([`orbit`]), a gain-table run ([`table`]), a closed-loop
+//! run and its CSV ([`sim`]), the design analysis ([`design`]), the cost of
+//! transport ([`cot`]), the S2S identification ([`identify`]) and the
+//! thrust bounds ([`thrust_bounds`]); [`cell`] formats an optional number
+//! for the text tables.
 
 pub mod cell;
 pub mod cot;

@@ -123,7 +123,7 @@ impl OrbitSummary {
         match (self.a, self.b, self.k, self.bz, self.j, self.eigenvalues) {
             (Some(a), Some(b), Some(k), Some(bz), Some(j), Some(e)) => {
                 // Six significant digits: step halving moves A, B and K by
-                // less than 1e-6 relative (tests/orbit.rs).
+                // less than 1e-6 relative (tests/integration/orbit.rs).
                 let _ = writeln!(s, "  S2S              A   = {}", sig(a, 6));
                 let _ = writeln!(s, "                   B   = {} m/s/rad", sig(b, 6));
                 let _ = writeln!(s, "  deadbeat gain    K   = {} rad/(m/s)", sig(k, 6));
