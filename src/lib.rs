@@ -33,6 +33,8 @@
 //!   and the cost of transport of Fig. 5 (c), as SVG or PNG with an embedded
 //!   font.
 //! * [`io`]: the atomic writer every output file goes through.
+//! * [`error`]: whether an error is bad input or a failed computation
+//!   ([`ErrorClass`]), which every error type of the crate says itself.
 //!
 //! ```
 //! use slipsearch::model::map::PoincareMap;
@@ -109,6 +111,7 @@
 
 pub mod analysis;
 pub mod controller;
+pub mod error;
 pub mod integrate;
 pub mod io;
 pub mod model;
@@ -119,3 +122,5 @@ pub mod rigid;
 pub mod sim;
 pub mod solve;
 pub mod table;
+
+pub use error::ErrorClass;

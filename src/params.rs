@@ -15,6 +15,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::controller::swing::{Bezier, Swing};
+use crate::ErrorClass;
 
 /// Every parameter of the energy-controlled damped SLIP, in SI units.
 ///
@@ -182,8 +183,8 @@ pub enum ParamError {
         /// What the key accepts.
         expected: &'static str,
     },
-    /// A `--set` argument without `=` or with an empty key.
-    #[error("malformed --set `{arg}`: expected key=value, e.g. --set k=6000")]
+    /// An override `key=value` without `=` or with an empty key.
+    #[error("`{arg}`: expected key=value")]
     MalformedSet {
         /// The argument as given.
         arg: String,
@@ -204,6 +205,14 @@ pub enum ParamError {
         /// The TOML parser's message, with line, column and a marked excerpt.
         message: String,
     },
+}
+
+/// Every parameter error is bad input: a file, key, value or override
+/// the caller gave.
+impl ErrorClass for ParamError {
+    fn is_input(&self) -> bool {
+        true
+    }
 }
 
 /// One row of the parameter table of MODEL.md §2.

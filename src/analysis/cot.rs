@@ -49,6 +49,7 @@ use crate::io::{CsvFile, WriteError};
 use crate::params::{ParamError, Params};
 use crate::sim::{self, Scenario, ScenarioError, SimError};
 use crate::table::spot::SpotTable;
+use crate::ErrorClass;
 use serde::Serialize;
 use std::path::Path;
 
@@ -178,14 +179,48 @@ pub struct CotPoint {
     pub fly: ModeRun,
 }
 
+/// The quantity of a request a [`CotError::Invalid`] is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CotField {
+    /// The target height.
+    Height,
+    /// The target forward speed.
+    Velocity,
+    /// The length of each run.
+    Duration,
+    /// A thrust-to-weight ratio.
+    Twr,
+    /// The point mass's flight controller.
+    FlightController,
+}
+
+impl CotField {
+    /// The quantity in words, as messages name it.
+    pub fn name(self) -> &'static str {
+        match self {
+            CotField::Height => "height",
+            CotField::Velocity => "velocity",
+            CotField::Duration => "duration",
+            CotField::Twr => "TWR",
+            CotField::FlightController => "flight controller",
+        }
+    }
+}
+
+impl std::fmt::Display for CotField {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// A request that cannot be run.
 #[derive(Debug, thiserror::Error)]
 pub enum CotError {
     /// A value breaks its rule.
-    #[error("{what}: {why}")]
+    #[error("{field}: {why}")]
     Invalid {
-        /// The option.
-        what: &'static str,
+        /// The quantity.
+        field: CotField,
         /// What is wrong.
         why: String,
     },
@@ -202,8 +237,16 @@ pub enum CotError {
     Scenario(#[from] ScenarioError),
 }
 
-pub(super) fn invalid<T>(what: &'static str, why: String) -> Result<T, CotError> {
-    Err(CotError::Invalid { what, why })
+/// Every error of a sweep is bad input: a request, TWR or scenario that
+/// cannot be run (an infeasible mode is a result, not an error).
+impl ErrorClass for CotError {
+    fn is_input(&self) -> bool {
+        true
+    }
+}
+
+pub(super) fn invalid<T>(field: CotField, why: String) -> Result<T, CotError> {
+    Err(CotError::Invalid { field, why })
 }
 
 impl CotRequest {
@@ -211,7 +254,7 @@ impl CotRequest {
     pub fn validate(&self, params: &Params) -> Result<(), CotError> {
         if !(self.h_d.is_finite() && self.h_d > params.l0) {
             return invalid(
-                "--height",
+                CotField::Height,
                 format!(
                     "{:?} m must be above the touchdown height l0 = {} m",
                     self.h_d, params.l0
@@ -220,7 +263,7 @@ impl CotRequest {
         }
         if !(self.v_d.is_finite() && self.v_d > 0.0) {
             return invalid(
-                "--vel",
+                CotField::Velocity,
                 format!(
                     "{:?} m/s must be > 0: the COT divides by the distance travelled",
                     self.v_d
@@ -229,7 +272,7 @@ impl CotRequest {
         }
         if !(self.duration.is_finite() && self.duration > 0.0 && self.duration <= 1e4) {
             return invalid(
-                "--duration",
+                CotField::Duration,
                 format!("{:?} s must be in (0, 1e4]", self.duration),
             );
         }
@@ -248,7 +291,7 @@ fn check_twr(twr: f64) -> Result<(), CotError> {
     if twr.is_finite() && twr > 0.0 && twr <= 1e3 {
         Ok(())
     } else {
-        invalid("--twr", format!("{twr:?} must be in (0, 1000]"))
+        invalid(CotField::Twr, format!("{twr:?} must be in (0, 1000]"))
     }
 }
 

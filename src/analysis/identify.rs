@@ -38,12 +38,12 @@
 //! affine function of the velocity — what a closed loop with a constant
 //! target logs (`u_k = u* + K (xd_k − v_d)` exactly), which carries no
 //! information to tell `A` from `B`: excite it with target changes
-//! (`slipsearch sim --retarget`), pushes do not help.
+//! ([`Retarget`](crate::sim::Retarget)), pushes do not help.
 
 use crate::io::csv::{line, num};
-use crate::io::CsvFile;
+use crate::io::{CsvFile, WriteError};
 use crate::sim::Decision;
-use crate::table::batch::TableWriteError;
+use crate::ErrorClass;
 use faer::linalg::solvers::SolveLstsq;
 use faer::Mat;
 use serde::Serialize;
@@ -92,7 +92,10 @@ pub enum IdentifyError {
         message: String,
     },
     /// A column is missing from the header.
-    #[error("step log{}: no column `{column}` (found: {found}); a log has the columns xd_k,u_k,xd_next, as `slipsearch sim --steps FILE` writes them", path_suffix(path))]
+    #[error(
+        "step log{}: no column `{column}` (found: {found}); a log has the columns xd_k,u_k,xd_next",
+        path_suffix(path)
+    )]
     MissingColumn {
         /// The file, if any.
         path: Option<PathBuf>,
@@ -118,7 +121,7 @@ pub enum IdentifyError {
         n: usize,
     },
     /// The input never changes.
-    #[error("the input u_k is constant ({u:?} rad) over all {n} steps, so B cannot be told from c: log a run whose touchdown command varies (e.g. slipsearch sim --retarget)")]
+    #[error("the input u_k is constant ({u:?} rad) over all {n} steps, so B cannot be told from c: log a run whose touchdown command varies")]
     ConstantInput {
         /// The value.
         u: f64,
@@ -126,7 +129,7 @@ pub enum IdentifyError {
         n: usize,
     },
     /// The velocity never changes.
-    #[error("the velocity xd_k is constant ({xd:?} m/s) over all {n} steps, so A cannot be told from c: log a run whose velocity varies (pushes, --retarget)")]
+    #[error("the velocity xd_k is constant ({xd:?} m/s) over all {n} steps, so A cannot be told from c: log a run whose velocity varies")]
     ConstantVelocity {
         /// The value.
         xd: f64,
@@ -134,7 +137,7 @@ pub enum IdentifyError {
         n: usize,
     },
     /// The input is an affine function of the velocity.
-    #[error("the input u_k is an affine function of the velocity xd_k (singular-value ratio {ratio:.1e} < {COLLINEAR_TOL:.0e}), as a closed loop with one target logs: A and B cannot be separated; excite the loop with target changes (slipsearch sim --retarget)")]
+    #[error("the input u_k is an affine function of the velocity xd_k (singular-value ratio {ratio:.1e} < {COLLINEAR_TOL:.0e}), as a closed loop with one target logs: A and B cannot be separated; excite the loop with target changes")]
     Collinear {
         /// Smallest over largest singular value of the standardised `[xd u]`.
         ratio: f64,
@@ -142,6 +145,14 @@ pub enum IdentifyError {
     /// The linear algebra failed.
     #[error("the least-squares solve failed: {0}")]
     Solve(String),
+}
+
+/// Every error of a fit is bad input: a log that cannot be read, or one
+/// that does not determine the model.
+impl ErrorClass for IdentifyError {
+    fn is_input(&self) -> bool {
+        true
+    }
 }
 
 fn path_suffix(path: &Option<PathBuf>) -> String {
@@ -391,10 +402,10 @@ pub fn csv_row(s: &Step) -> String {
 }
 
 /// Writes `steps` as a step log to `path`, atomically.
-pub fn write_csv(steps: &[Step], path: &Path) -> Result<(), TableWriteError> {
+pub fn write_csv(steps: &[Step], path: &Path) -> Result<(), WriteError> {
     let mut file = CsvFile::create(path, COLUMNS)?;
     for s in steps {
         file.record(record(s))?;
     }
-    Ok(file.commit()?)
+    file.commit()
 }

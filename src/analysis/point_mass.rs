@@ -4,7 +4,7 @@
 //! ([`FlightController`]). The command is held over each control tick and
 //! the point mass integrated exactly over it (constant acceleration).
 
-use super::cot::{invalid, CotError};
+use super::cot::{invalid, CotError, CotField};
 use serde::Serialize;
 
 /// The flight controller (planar point mass, world frame, `z` up):
@@ -100,7 +100,10 @@ impl FlightController {
             ("rate_hz", self.rate_hz),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return invalid("flight controller", format!("{what} = {v:?} must be > 0"));
+                return invalid(
+                    CotField::FlightController,
+                    format!("{what} = {v:?} must be > 0"),
+                );
             }
         }
         Ok(())

@@ -2,6 +2,7 @@
 //! `<path>.partial`, which is flushed, synced and renamed into place on
 //! commit, so no half-written file ever appears under the final name.
 
+use crate::ErrorClass;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -12,9 +13,31 @@ use std::path::{Path, PathBuf};
 pub struct WriteError {
     /// The file concerned.
     pub path: PathBuf,
+    /// The step that failed.
+    pub stage: WriteStage,
     /// What the operating system said.
     #[source]
     pub source: std::io::Error,
+}
+
+/// The step of writing a file that failed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WriteStage {
+    /// Creating (or reopening) it, before anything is written: the place
+    /// cannot be written.
+    Create,
+    /// Writing to it.
+    Write,
+    /// Flushing, syncing or renaming it into place.
+    Commit,
+}
+
+/// Bad input when the file cannot be created (a place the caller named);
+/// a failed run when writing or committing fails later.
+impl ErrorClass for WriteError {
+    fn is_input(&self) -> bool {
+        self.stage == WriteStage::Create
+    }
 }
 
 /// A file written under `<path>.partial` and renamed into place on
@@ -31,6 +54,7 @@ impl AtomicFile {
         let partial = partial_path(path);
         let file = File::create(&partial).map_err(|source| WriteError {
             path: path.to_owned(),
+            stage: WriteStage::Create,
             source,
         })?;
         Ok(AtomicFile {
@@ -46,6 +70,7 @@ impl AtomicFile {
         let partial = partial_path(path);
         let io = |source| WriteError {
             path: partial.clone(),
+            stage: WriteStage::Create,
             source,
         };
         let file = std::fs::OpenOptions::new()
@@ -65,6 +90,7 @@ impl AtomicFile {
         match self.out.as_mut() {
             Some(w) => w.flush().map_err(|source| WriteError {
                 path: self.partial.clone(),
+                stage: WriteStage::Write,
                 source,
             }),
             None => Ok(()),
@@ -83,6 +109,7 @@ impl AtomicFile {
     pub fn line(&mut self, text: &str) -> Result<(), WriteError> {
         let io = |source| WriteError {
             path: self.partial.clone(),
+            stage: WriteStage::Write,
             source,
         };
         match self.out.as_mut() {
@@ -98,6 +125,7 @@ impl AtomicFile {
     pub fn commit(mut self) -> Result<(), WriteError> {
         let io = |path: &Path, source| WriteError {
             path: path.to_owned(),
+            stage: WriteStage::Commit,
             source,
         };
         if let Some(w) = self.out.take() {

@@ -5,7 +5,7 @@
 //! Numbers are written in their shortest form that reads back exactly
 //! ([`num`]); a missing number is an empty field ([`opt`]).
 
-use super::atomic::{AtomicFile, WriteError};
+use super::atomic::{AtomicFile, WriteError, WriteStage};
 use std::path::{Path, PathBuf};
 
 /// A CSV file written atomically: its records go to `<path>.partial`, which
@@ -26,7 +26,11 @@ impl CsvFile {
             path: path.to_owned(),
             writer: builder().from_writer(AtomicFile::create(path)?),
         };
-        file.record(header)?;
+        // The header is part of creating the file.
+        file.record(header).map_err(|e| WriteError {
+            stage: WriteStage::Create,
+            ..e
+        })?;
         Ok(file)
     }
 
@@ -48,6 +52,7 @@ impl CsvFile {
             Ok(file) => file.commit(),
             Err(e) => Err(WriteError {
                 path,
+                stage: WriteStage::Commit,
                 source: std::io::Error::new(e.error().kind(), e.error().to_string()),
             }),
         }
@@ -97,6 +102,7 @@ fn write_error(path: &Path, e: csv::Error) -> WriteError {
     };
     WriteError {
         path: path.to_owned(),
+        stage: WriteStage::Write,
         source,
     }
 }

@@ -4,5 +4,5 @@
 pub mod atomic;
 pub mod csv;
 
-pub use atomic::{AtomicFile, WriteError};
+pub use atomic::{AtomicFile, WriteError, WriteStage};
 pub use csv::CsvFile;

@@ -15,6 +15,7 @@ use crate::model::phases::{
     ix, Flight, LegSwing, Phase, Stance, GROUND, N, N_MECHANICS, PEAK_COMPRESSION,
 };
 use crate::params::Params;
+use crate::ErrorClass;
 use serde::Serialize;
 
 /// A phase that runs longer than this has failed (MODEL.md §3) (s).
@@ -66,6 +67,24 @@ pub enum MapError {
         #[source]
         source: IntegrateError,
     },
+}
+
+/// Inputs that are not finite, an angle at or beyond horizontal and an
+/// apex whose foot starts in the ground are input; a step that fails on
+/// valid inputs (the mass on the ground, no ascent, a phase that does not
+/// end, the integrator) is not.
+impl ErrorClass for MapError {
+    fn is_input(&self) -> bool {
+        match self {
+            MapError::NonFiniteInput { .. }
+            | MapError::AngleOutOfRange { .. }
+            | MapError::ApexBelowTouchdown { .. } => true,
+            MapError::MassHitGround { .. }
+            | MapError::NoAscent { .. }
+            | MapError::PhaseTimeout { .. }
+            | MapError::Integrate { .. } => false,
+        }
+    }
 }
 
 /// Everything one evaluation of the map reports (MODEL.md §5). Times are

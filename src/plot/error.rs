@@ -1,5 +1,6 @@
 //! [`PlotError`]: why a figure could not be made.
 
+use crate::ErrorClass;
 use std::path::{Path, PathBuf};
 
 /// Why a figure could not be made. Every variant names the output path.
@@ -49,6 +50,22 @@ pub enum PlotError {
         index: Option<usize>,
         value: f64,
     },
+}
+
+/// A format or a file the caller named that cannot be written is input;
+/// a figure that cannot be drawn or encoded, or values that cannot be
+/// plotted, are not.
+impl ErrorClass for PlotError {
+    fn is_input(&self) -> bool {
+        match self {
+            PlotError::Format { .. } | PlotError::Io { .. } => true,
+            PlotError::Font { .. }
+            | PlotError::Draw { .. }
+            | PlotError::Encode { .. }
+            | PlotError::NoSamples { .. }
+            | PlotError::NonFinite { .. } => false,
+        }
+    }
 }
 
 /// [`PlotError::NonFinite`] for the first of `fields` (name, value) that is

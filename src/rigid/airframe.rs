@@ -45,6 +45,7 @@
 //! The largest thrust is then capped at `r m g` (the paper's TWR limit).
 
 use crate::params::Params;
+use crate::ErrorClass;
 use serde::Serialize;
 
 /// The quadrotor's geometry and rotor limits.
@@ -225,6 +226,18 @@ pub enum BoundsError {
         /// The least total thrust (N).
         f_min: f64,
     },
+}
+
+/// An airframe value, moment or cap that breaks its rule is input; a
+/// moment the rotors cannot realise, or a cap below the least thrust, is
+/// a result for valid input.
+impl ErrorClass for BoundsError {
+    fn is_input(&self) -> bool {
+        match self {
+            BoundsError::Invalid { .. } => true,
+            BoundsError::MomentInfeasible { .. } | BoundsError::CapBelowMinimum { .. } => false,
+        }
+    }
 }
 
 fn check(field: &'static str, value: f64, ok: bool, rule: &str) -> Result<(), BoundsError> {

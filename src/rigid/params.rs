@@ -4,6 +4,7 @@
 use super::airframe::Airframe;
 use super::attitude::AttitudeGains;
 use crate::params::Params;
+use crate::ErrorClass;
 
 /// The rigid-body model's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,6 +49,13 @@ pub struct RigidParamError {
     pub value: f64,
     /// The rule it breaks.
     pub rule: &'static str,
+}
+
+/// A rigid-model parameter that breaks its rule is input.
+impl ErrorClass for RigidParamError {
+    fn is_input(&self) -> bool {
+        true
+    }
 }
 
 impl RigidParams {

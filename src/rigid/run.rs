@@ -5,7 +5,7 @@ use super::params::RigidParams;
 use super::plant::{Drive, RigidPlant, RigidStart};
 use crate::controller::{self, Controller, Gains};
 use crate::params::Params;
-use crate::sim::{self, Scenario, ScenarioError, SimResult};
+use crate::sim::{self, Scenario, ScenarioError, ScenarioField, SimResult};
 
 /// Runs `scenario` with the controller `config` reading `gains` (designed
 /// on the SLIP of `params`) against the rigid-body model `rigid`
@@ -21,14 +21,11 @@ pub fn run(
 ) -> Result<SimResult, ScenarioError> {
     sim::check_run(params, &config, scenario)?;
     rigid.validate().map_err(|e| ScenarioError::Invalid {
-        what: "--plant rigid",
+        field: ScenarioField::Plant,
         why: e.to_string(),
     })?;
     if scenario.lag != 0.0 {
-        return Err(ScenarioError::Invalid {
-            what: "--lag",
-            why: "the rigid plant's attitude loop is its lag; --lag is for the SLIP plant".into(),
-        });
+        return Err(ScenarioError::LagWithRigid);
     }
     let v = scenario.start_velocity;
     let start = RigidStart::new(

@@ -1,5 +1,7 @@
 //! Why a run ended early.
 
+use crate::ErrorClass;
+
 /// Why a run ended early: the robot fell.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum SimError {
@@ -53,4 +55,11 @@ pub enum SimError {
         /// Why.
         source: crate::integrate::IntegrateError,
     },
+}
+
+/// A fall is the run's result, never input.
+impl ErrorClass for SimError {
+    fn is_input(&self) -> bool {
+        false
+    }
 }

@@ -3,7 +3,7 @@
 //! is over, whose edges the plants watch as integrator guards.
 
 use super::error::SimError;
-use super::scenario::{quantity, ScenarioError};
+use super::scenario::{quantity, ScenarioError, ScenarioField};
 use serde::Serialize;
 
 /// The ground: height 0 for `x` below the first step, rising by each step's
@@ -24,7 +24,7 @@ pub struct GroundStep {
 }
 
 impl GroundStep {
-    /// The command line's spelling `RISE[m]@X[m]` (`--step`), e.g.
+    /// The spelling `RISE[m]@X[m]`, e.g.
     /// `0.12m@2m`; a negative rise steps down.
     pub fn parse(text: &str) -> Result<GroundStep, String> {
         let err =
@@ -60,7 +60,7 @@ impl Ground {
         for s in &steps {
             if !s.x.is_finite() || !s.rise.is_finite() {
                 return Err(ScenarioError::Invalid {
-                    what: "--step",
+                    field: ScenarioField::Step,
                     why: format!(
                         "position {:?} m and rise {:?} m must be finite",
                         s.x, s.rise
@@ -71,7 +71,7 @@ impl Ground {
         steps.sort_by(|a, b| a.x.total_cmp(&b.x));
         if let Some(w) = steps.windows(2).find(|w| w[0].x == w[1].x) {
             return Err(ScenarioError::Invalid {
-                what: "--step",
+                field: ScenarioField::Step,
                 why: format!(
                     "two steps at x = {:?} m; give one with the total rise",
                     w[0].x

@@ -39,5 +39,5 @@ pub use plant::{Plant, PlantEvent, Snapshot};
 pub use prediction::{prediction_errors, PredictionError, PredictionErrors};
 pub use record::{ApexRecord, Decision, FlagCounts, SimResult, TickSample};
 pub use run::{check_run, run, run_plant, MAX_RECORDED_TICKS, MAX_TICKS};
-pub use scenario::{Noise, Push, Retarget, Scenario, ScenarioError};
+pub use scenario::{Noise, Push, Retarget, Scenario, ScenarioError, ScenarioField};
 pub use slip::SlipPlant;

@@ -4,7 +4,7 @@
 use super::noise::Gaussian;
 use super::plant::{Plant, PlantEvent};
 use super::record::{ApexRecord, Decision, FlagCounts, SimResult, TickSample};
-use super::scenario::{Scenario, ScenarioError};
+use super::scenario::{Scenario, ScenarioError, ScenarioField};
 use super::slip::SlipPlant;
 use crate::controller::{self, Controller, Gains, Measurement, Phase};
 use crate::params::Params;
@@ -52,10 +52,7 @@ pub fn check_run(
             || scenario.pushes.iter().any(|p| p.force[1] != 0.0)
             || scenario.retargets.iter().any(|r| r.v_y != 0.0))
     {
-        return Err(ScenarioError::Invalid {
-            what: "--dim",
-            why: "a planar run has no lateral target, velocity or push; use --dim 3".into(),
-        });
+        return Err(ScenarioError::Lateral);
     }
     let ticks = scenario.duration * config.rate_hz;
     let limit = if scenario.record {
@@ -64,19 +61,12 @@ pub fn check_run(
         MAX_TICKS
     };
     if ticks.is_nan() || ticks > limit {
-        return Err(ScenarioError::Invalid {
-            what: "--duration",
-            why: format!(
-                "{:?} s at {:?} Hz is {ticks:.3e} ticks, more than {limit:.0e}{}; shorten the run or \
-                 lower the rate",
-                scenario.duration,
-                config.rate_hz,
-                if scenario.record {
-                    " when the trajectory is kept (--out, --plot)"
-                } else {
-                    ""
-                }
-            ),
+        return Err(ScenarioError::TooManyTicks {
+            duration: scenario.duration,
+            rate_hz: config.rate_hz,
+            ticks,
+            limit,
+            recorded: scenario.record,
         });
     }
     // The foot must clear the ground at the start (MODEL.md §3).
@@ -85,7 +75,7 @@ pub fn check_run(
     let z_td = under + params.l0 * -n[2];
     if scenario.start_height.is_nan() || scenario.start_height <= z_td {
         return Err(ScenarioError::Invalid {
-            what: "--height",
+            field: ScenarioField::Height,
             why: format!(
                 "the start apex {:?} m is not above the touchdown height {z_td:?} m (ground {under:?} m \
                  + l0 cos θn)",

@@ -16,6 +16,7 @@
 
 use super::ground::Ground;
 use crate::controller::{self, Target};
+use crate::ErrorClass;
 use serde::Serialize;
 
 /// A horizontal force pulse on the mass.
@@ -184,19 +185,22 @@ impl Scenario {
 
     /// Checks the values (the ground is checked when built).
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        let bad = |what: &'static str, why: String| Err(ScenarioError::Invalid { what, why });
+        let bad = |field, why: String| Err(ScenarioError::Invalid { field, why });
         if !(self.duration.is_finite() && self.duration > 0.0 && self.duration <= 1e5) {
             return bad(
-                "--duration",
+                ScenarioField::Duration,
                 format!("{:?} s must be in (0, 1e5]", self.duration),
             );
         }
         let t = self.target;
         if !(t.h_d.is_finite() && t.v_x.is_finite() && t.v_y.is_finite()) {
-            return bad("target", format!("{t:?} must be finite"));
+            return bad(ScenarioField::Target, format!("{t:?} must be finite"));
         }
         if !(self.start_height.is_finite() && self.start_velocity.iter().all(|v| v.is_finite())) {
-            return bad("start", "the start state must be finite".into());
+            return bad(
+                ScenarioField::Start,
+                "the start state must be finite".into(),
+            );
         }
         for p in &self.pushes {
             if !(p.force.iter().all(|f| f.is_finite())
@@ -206,7 +210,7 @@ impl Scenario {
                 && p.duration > 0.0)
             {
                 return bad(
-                    "--push",
+                    ScenarioField::Push,
                     format!(
                         "force {:?} N, start {:?} s, duration {:?} s: force finite, start ≥ 0, \
                          duration > 0",
@@ -218,13 +222,13 @@ impl Scenario {
         for r in &self.retargets {
             if !(r.t.is_finite() && r.t >= 0.0 && r.v_x.is_finite() && r.v_y.is_finite()) {
                 return bad(
-                    "--retarget",
+                    ScenarioField::Retarget,
                     format!("{r:?}: time ≥ 0 and velocities finite"),
                 );
             }
         }
         if !(self.lag.is_finite() && self.lag >= 0.0) {
-            return bad("--lag", format!("{:?} s must be ≥ 0", self.lag));
+            return bad(ScenarioField::Lag, format!("{:?} s must be ≥ 0", self.lag));
         }
         let n = self.noise;
         if !(n.position.is_finite()
@@ -233,7 +237,7 @@ impl Scenario {
             && n.velocity >= 0.0)
         {
             return bad(
-                "--noise",
+                ScenarioField::Noise,
                 format!("{:?} m, {:?} m/s must be ≥ 0", n.position, n.velocity),
             );
         }
@@ -269,20 +273,161 @@ impl Scenario {
     }
 }
 
-/// A scenario value that cannot be run.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+/// The quantity of a run a [`ScenarioError`] is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ScenarioField {
+    /// The length of the run.
+    Duration,
+    /// The target at the start.
+    Target,
+    /// The start state.
+    Start,
+    /// A force pulse.
+    Push,
+    /// A change of the target velocity.
+    Retarget,
+    /// The attitude lag.
+    Lag,
+    /// The sensor noise.
+    Noise,
+    /// A step in the ground.
+    Step,
+    /// Planar or 3-D.
+    Dimension,
+    /// The apex the run starts at.
+    Height,
+    /// The plant's own parameters.
+    Plant,
+}
+
+impl ScenarioField {
+    /// The quantity in words, as messages name it.
+    pub fn name(self) -> &'static str {
+        match self {
+            ScenarioField::Duration => "duration",
+            ScenarioField::Target => "target",
+            ScenarioField::Start => "start",
+            ScenarioField::Push => "push",
+            ScenarioField::Retarget => "retarget",
+            ScenarioField::Lag => "lag",
+            ScenarioField::Noise => "noise",
+            ScenarioField::Step => "ground step",
+            ScenarioField::Dimension => "dimension",
+            ScenarioField::Height => "height",
+            ScenarioField::Plant => "plant",
+        }
+    }
+}
+
+impl std::fmt::Display for ScenarioField {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A scenario value that cannot be run. Its message is the quantity
+/// ([`ScenarioError::field`]), then what is wrong with it
+/// ([`ScenarioError::detail`]).
+#[derive(Clone, Debug, PartialEq)]
 pub enum ScenarioError {
-    /// An option's value breaks its rule.
-    #[error("{what}: {why}")]
+    /// A value breaks its rule.
     Invalid {
-        /// The option.
-        what: &'static str,
+        /// The quantity.
+        field: ScenarioField,
         /// What is wrong.
         why: String,
     },
+    /// A planar run with a lateral target, velocity or push.
+    Lateral,
+    /// More ticks than one run may take ([`MAX_TICKS`](super::MAX_TICKS),
+    /// or [`MAX_RECORDED_TICKS`](super::MAX_RECORDED_TICKS) when the
+    /// trajectory is kept).
+    TooManyTicks {
+        /// Length of the run (s).
+        duration: f64,
+        /// Controller rate (Hz).
+        rate_hz: f64,
+        /// `duration · rate_hz`.
+        ticks: f64,
+        /// The most ticks allowed.
+        limit: f64,
+        /// Whether the trajectory is kept.
+        recorded: bool,
+    },
+    /// An attitude lag for a plant that has its own attitude loop.
+    LagWithRigid,
     /// The controller's constants are invalid.
-    #[error(transparent)]
-    Controller(#[from] controller::ConfigError),
+    Controller(controller::ConfigError),
+}
+
+impl ScenarioError {
+    /// The quantity the error is about; `None` for the controller's
+    /// constants, whose message names its own.
+    pub fn field(&self) -> Option<ScenarioField> {
+        match self {
+            ScenarioError::Invalid { field, .. } => Some(*field),
+            ScenarioError::Lateral => Some(ScenarioField::Dimension),
+            ScenarioError::TooManyTicks { .. } => Some(ScenarioField::Duration),
+            ScenarioError::LagWithRigid => Some(ScenarioField::Lag),
+            ScenarioError::Controller(_) => None,
+        }
+    }
+
+    /// What is wrong, without the quantity.
+    pub fn detail(&self) -> String {
+        match self {
+            ScenarioError::Invalid { why, .. } => why.clone(),
+            ScenarioError::Lateral => "a planar run has no lateral target, velocity or push".into(),
+            ScenarioError::TooManyTicks {
+                duration,
+                rate_hz,
+                ticks,
+                limit,
+                recorded,
+            } => format!(
+                "{duration:?} s at {rate_hz:?} Hz is {ticks:.3e} ticks, more than {limit:.0e}{}",
+                if *recorded {
+                    " when the trajectory is kept"
+                } else {
+                    ""
+                }
+            ),
+            ScenarioError::LagWithRigid => "the rigid plant's attitude loop is its lag".into(),
+            ScenarioError::Controller(e) => e.to_string(),
+        }
+    }
+}
+
+impl std::fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.field() {
+            Some(field) => write!(f, "{field}: {}", self.detail()),
+            None => f.write_str(&self.detail()),
+        }
+    }
+}
+
+impl std::error::Error for ScenarioError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            ScenarioError::Controller(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+impl From<controller::ConfigError> for ScenarioError {
+    fn from(e: controller::ConfigError) -> Self {
+        ScenarioError::Controller(e)
+    }
+}
+
+/// Every scenario error is bad input: a run that cannot be started as
+/// asked.
+impl ErrorClass for ScenarioError {
+    fn is_input(&self) -> bool {
+        true
+    }
 }
 
 #[cfg(test)]

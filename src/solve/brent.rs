@@ -16,6 +16,8 @@
 //! evaluations, usually far fewer); with `xtol = 0` it stops at a bracket a
 //! few ulp wide.
 
+use crate::ErrorClass;
+
 /// Why [`brent`] could not find a root.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum RootError {
@@ -29,6 +31,14 @@ pub enum RootError {
     /// values; kept so that no loop is unbounded).
     #[error("no convergence in {MAX_ITERATIONS} iterations, bracket [{a:?}, {b:?}]")]
     NoConvergence { a: f64, b: f64 },
+}
+
+/// A bracket without a root, or one that does not close, is a failed
+/// search, not input.
+impl ErrorClass for RootError {
+    fn is_input(&self) -> bool {
+        false
+    }
 }
 
 /// Most function evaluations of one [`brent`] call.

@@ -7,6 +7,7 @@
 //! A reused Jacobian that fails the line search or is singular is refreshed
 //! once before Newton gives up.
 
+use crate::ErrorClass;
 use serde::Serialize;
 
 /// A Jacobian whose determinant is below this fraction of the product of
@@ -70,6 +71,14 @@ pub enum NewtonError<E> {
         /// Its determinant.
         det: f64,
     },
+}
+
+/// Newton failing is never the caller's input: its residual is evaluated
+/// at iterates the method chose.
+impl<E> ErrorClass for NewtonError<E> {
+    fn is_input(&self) -> bool {
+        false
+    }
 }
 
 fn max_norm(r: &[f64; 2]) -> f64 {

@@ -30,6 +30,7 @@ use super::newton;
 pub use super::fd::FdSteps;
 pub use super::newton::NewtonStop;
 use crate::model::map::{Apex, MapError, PoincareMap, StepReport};
+use crate::ErrorClass;
 use serde::Serialize;
 
 /// Residual max-norm at which Newton stops (MODEL.md §6).
@@ -140,7 +141,7 @@ pub enum OrbitError {
     #[error(
         "the model is conservative (d = 0 and a constant thrust f_min = f_max that is zero or \
          along a held leg): energy is conserved, so the two orbit equations are dependent and the \
-         Jacobian is singular; use `slipsearch map` for the canonical SLIP"
+         Jacobian is singular"
     )]
     Conservative,
     /// The map fails at the first guess and at every continuation start.
@@ -157,6 +158,21 @@ pub enum OrbitError {
     /// The Newton Jacobian is singular.
     #[error("the orbit Jacobian is singular at z = {z:?} m, u = {u:?} rad (det = {det:e})")]
     Singular { z: f64, u: f64, det: f64 },
+}
+
+/// An invalid or conservative request is input; a map that fails at
+/// every start, a continuation that stops and a singular Jacobian are
+/// failed solves (the map's own errors there are the solver's iterates,
+/// not the caller's values).
+impl ErrorClass for OrbitError {
+    fn is_input(&self) -> bool {
+        match self {
+            OrbitError::InvalidRequest { .. } | OrbitError::Conservative => true,
+            OrbitError::Map { .. }
+            | OrbitError::ContinuationStopped { .. }
+            | OrbitError::Singular { .. } => false,
+        }
+    }
 }
 
 /// A periodic orbit, or the best iterate when Newton did not converge.

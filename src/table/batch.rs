@@ -16,13 +16,14 @@ pub use crate::io::atomic::partial_path;
 pub use crate::table::grid::Shard;
 pub use crate::table::sidecar::sidecar_path;
 
-use crate::io::atomic::{AtomicFile, WriteError};
+use crate::io::atomic::{AtomicFile, WriteError, WriteStage};
 use crate::params::Params;
 use crate::solve::orbit::SolverSettings;
 use crate::table::cell::{solve_rows, Cell, CellData};
 use crate::table::columns::{cell_line, header};
 use crate::table::grid::Grid;
 use crate::table::sidecar::{FailedCell, Flagged, Sidecar, TableSummary};
+use crate::ErrorClass;
 use serde::Serialize;
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -31,31 +32,56 @@ use std::path::{Path, PathBuf};
 /// Why a table could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum TableWriteError {
-    /// The output file cannot be created or written.
-    #[error("cannot write `{}`: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    /// An output file cannot be created or written.
+    #[error(transparent)]
+    Io(#[from] WriteError),
     /// Shares that do not make one table.
     #[error("cannot merge: {why}")]
     Merge { why: String },
+    /// A file given as a share was not made as one.
+    #[error("cannot merge: {} is not a share", path.display())]
+    NotAShare { path: PathBuf },
     /// An interrupted run cannot be resumed.
     #[error("cannot resume `{}`: {why}", path.display())]
     Resume { path: PathBuf, why: String },
+    /// The interrupted run was of another job.
+    #[error(
+        "cannot resume `{}`: the interrupted run had other parameters, grid, shard or version; \
+         start anew",
+        path.display()
+    )]
+    OtherRun { path: PathBuf },
     /// The thread pool could not be built.
     #[error("cannot start {threads} threads: {message}")]
     Threads { threads: usize, message: String },
 }
 
-impl From<WriteError> for TableWriteError {
-    fn from(e: WriteError) -> Self {
-        TableWriteError::Io {
-            path: e.path,
-            source: e.source,
+/// Files that cannot be written say it themselves ([`WriteStage`]): bad
+/// input when the outputs cannot be created or reopened (at
+/// [`Progress::start`] and [`Progress::resume`], before any work), a
+/// failed run when a later write fails. Shares that do not make a table
+/// and runs that cannot be resumed are input; a thread pool that cannot
+/// be built is not.
+impl ErrorClass for TableWriteError {
+    fn is_input(&self) -> bool {
+        match self {
+            TableWriteError::Io(e) => e.is_input(),
+            TableWriteError::Merge { .. }
+            | TableWriteError::NotAShare { .. }
+            | TableWriteError::Resume { .. }
+            | TableWriteError::OtherRun { .. } => true,
+            TableWriteError::Threads { .. } => false,
         }
     }
+}
+
+/// [`TableWriteError::Io`] for `path` at `stage`.
+fn io_error(path: &Path, stage: WriteStage, source: std::io::Error) -> TableWriteError {
+    TableWriteError::Io(WriteError {
+        path: path.to_owned(),
+        stage,
+        source,
+    })
 }
 
 /// A table run: what to solve and how.
@@ -111,7 +137,11 @@ impl Progress {
     pub fn start(job: &Job<'_>, out: &Path) -> Result<Progress, TableWriteError> {
         not_a_directory(out)?;
         let mut csv = AtomicFile::create(out)?;
-        csv.line(&header())?;
+        // The header is part of creating the table.
+        csv.line(&header()).map_err(|e| WriteError {
+            stage: WriteStage::Create,
+            ..e
+        })?;
         let first = job.shard.rows(job.grid.heights.len()).start;
         Progress::open(csv, out, first, empty_summary(job), &manifest(job), &[])
     }
@@ -135,11 +165,9 @@ impl Progress {
             .and_then(|l| serde_json::from_str(l).ok())
             .ok_or_else(|| bad("its journal is unreadable".into()))?;
         if found != manifest(job) {
-            return Err(bad(
-                "the interrupted run had other parameters, grid, shard or version; start anew \
-                 without --resume"
-                    .into(),
-            ));
+            return Err(TableWriteError::OtherRun {
+                path: out.to_owned(),
+            });
         }
         let text = std::fs::read(&partial).map_err(|_| {
             bad(format!(
@@ -214,10 +242,8 @@ impl Progress {
     ) -> Result<Progress, TableWriteError> {
         let sidecar = AtomicFile::create(&sidecar_path(out))?;
         let journal_path = journal_path(out);
-        let io = |path: &Path, source| TableWriteError::Io {
-            path: path.to_owned(),
-            source,
-        };
+        // Writing the fresh journal is part of opening the run's files.
+        let io = |path: &Path, source| io_error(path, WriteStage::Create, source);
         let mut tmp = journal_path.as_os_str().to_owned();
         tmp.push(".tmp");
         let tmp = PathBuf::from(tmp);
@@ -256,25 +282,24 @@ impl Progress {
     }
 
     fn journal_line<T: Serialize>(&mut self, value: &T) -> Result<(), TableWriteError> {
-        let text = serde_json::to_string(value).map_err(|e| TableWriteError::Io {
-            path: self.journal_path.clone(),
-            source: std::io::Error::other(e),
+        let text = serde_json::to_string(value).map_err(|e| {
+            io_error(
+                &self.journal_path,
+                WriteStage::Write,
+                std::io::Error::other(e),
+            )
         })?;
         self.journal
             .write_all(text.as_bytes())
             .and_then(|()| self.journal.write_all(b"\n"))
-            .map_err(|source| TableWriteError::Io {
-                path: self.journal_path.clone(),
-                source,
-            })
+            .map_err(|source| io_error(&self.journal_path, WriteStage::Write, source))
     }
 
     fn flush(&mut self) -> Result<(), TableWriteError> {
         self.csv.flush()?;
-        self.journal.flush().map_err(|source| TableWriteError::Io {
-            path: self.journal_path.clone(),
-            source,
-        })
+        self.journal
+            .flush()
+            .map_err(|source| io_error(&self.journal_path, WriteStage::Write, source))
     }
 
     /// Journals the solved row `row`: a record per failed or flagged cell,
@@ -322,10 +347,9 @@ impl Progress {
         for (k, cells) in rows.iter().enumerate() {
             self.journal_row(first + k, cells)?;
         }
-        self.journal.flush().map_err(|source| TableWriteError::Io {
-            path: self.journal_path.clone(),
-            source,
-        })?;
+        self.journal
+            .flush()
+            .map_err(|source| io_error(&self.journal_path, WriteStage::Write, source))?;
         for cell in rows.iter().flatten() {
             self.csv.line(&cell_line(cell))?;
         }
@@ -336,7 +360,7 @@ impl Progress {
 
     /// Writes the sidecar and renames it, then the table, into place, and
     /// removes the journal. Should that fail, the partial files stay for
-    /// `--resume`.
+    /// [`Progress::resume`].
     pub fn finish(mut self, job: &Job<'_>, _out: &Path) -> Result<TableSummary, TableWriteError> {
         let text = serde_json::to_string_pretty(&Sidecar::new(
             job.params,
@@ -344,9 +368,12 @@ impl Progress {
             job.shard,
             &self.summary,
         ))
-        .map_err(|e| TableWriteError::Io {
-            path: self.journal_path.clone(),
-            source: std::io::Error::other(e),
+        .map_err(|e| {
+            io_error(
+                &self.journal_path,
+                WriteStage::Write,
+                std::io::Error::other(e),
+            )
         });
         let sidecar = self.sidecar.take();
         let written = text.and_then(|text| match sidecar {
@@ -381,10 +408,11 @@ fn manifest(job: &Job<'_>) -> Manifest {
 fn not_a_directory(out: &Path) -> Result<(), TableWriteError> {
     for p in [out.to_owned(), sidecar_path(out)] {
         if p.is_dir() {
-            return Err(TableWriteError::Io {
-                path: p,
-                source: std::io::Error::other("it is a directory"),
-            });
+            return Err(io_error(
+                &p,
+                WriteStage::Create,
+                std::io::Error::other("it is a directory"),
+            ));
         }
     }
     Ok(())

@@ -7,44 +7,51 @@
 //! the shortest representation that reads back exactly.
 //!
 //! A [`Shard`] is one share of a grid's height rows, for a table solved in
-//! pieces (`--shard I/N`) and merged.
+//! pieces and merged.
 
+use crate::ErrorClass;
 use serde::Serialize;
 
-/// Most cells a grid may have without `--force`.
+/// Most cells a grid may have without `force` ([`Grid::new`]).
 pub const MAX_CELLS: usize = 1_000_000;
 
-/// Most values one range may expand to (`--force` or not).
+/// Most values one range may expand to (`force` or not).
 pub const MAX_AXIS: usize = 100_000_000;
 
-/// Why an axis or grid was refused.
+/// Why an axis or grid was refused. Every message but
+/// [`GridError::TooLarge`]'s starts with the name of the axis, as given
+/// to [`Axis::parse`].
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum GridError {
     /// The text is neither a range nor a list of numbers.
-    #[error("--{axis} `{text}` is not a range START:STOP:STEP or a list a,b,c of numbers: {why}")]
+    #[error("{axis} `{text}` is not a range START:STOP:STEP or a list a,b,c of numbers: {why}")]
     Malformed {
         axis: &'static str,
         text: String,
         why: String,
     },
     /// A bound, step or value is NaN or infinite.
-    #[error("--{axis} `{text}`: every number must be finite")]
+    #[error("{axis} `{text}`: every number must be finite")]
     NonFinite { axis: &'static str, text: String },
     /// The step of a range is zero or negative.
-    #[error("--{axis} `{text}`: the step must be > 0 (write the range from low to high)")]
+    #[error("{axis} `{text}`: the step must be > 0 (write the range from low to high)")]
     BadStep { axis: &'static str, text: String },
     /// STOP lies below START.
-    #[error("--{axis} `{text}`: the range is inverted (STOP < START)")]
+    #[error("{axis} `{text}`: the range is inverted (STOP < START)")]
     Inverted { axis: &'static str, text: String },
     /// A list that is not strictly increasing.
-    #[error("--{axis} `{text}`: list values must be strictly increasing")]
+    #[error("{axis} `{text}`: list values must be strictly increasing")]
     NotIncreasing { axis: &'static str, text: String },
     /// More cells than [`MAX_CELLS`] without `force`.
-    #[error(
-        "the grid has {cells} cells, more than {MAX_CELLS}: pass --force if you mean it, or \
-         coarsen the grid"
-    )]
+    #[error("the grid has {cells} cells, more than {MAX_CELLS}")]
     TooLarge { cells: usize },
+}
+
+/// Every grid error is bad input: the axes as written, or a grid too large.
+impl ErrorClass for GridError {
+    fn is_input(&self) -> bool {
+        true
+    }
 }
 
 /// One axis of a grid.
@@ -57,7 +64,8 @@ pub struct Axis {
 }
 
 impl Axis {
-    /// Parses the axis named `axis` (for messages) from `text`.
+    /// Parses the axis named `axis` from `text`; the name starts the
+    /// messages of its errors (the command line names the option it read).
     pub fn parse(axis: &'static str, text: &str) -> Result<Axis, GridError> {
         let malformed = |why: &str| GridError::Malformed {
             axis,

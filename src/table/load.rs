@@ -59,6 +59,7 @@ use crate::table::cell::{Cell, CellData};
 use crate::table::columns::{
     numbers, COLUMNS, COL_A, COL_B, COL_K, CONVERGED, H_D, NUMERIC, STROKE_OK, U_STAR, V_D,
 };
+use crate::ErrorClass;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
@@ -205,6 +206,14 @@ pub enum TableError {
         found_h: f64,
         found_v: f64,
     },
+}
+
+/// Every load error is bad input: a gain table file that cannot be read
+/// or is not a valid table.
+impl ErrorClass for TableError {
+    fn is_input(&self) -> bool {
+        true
+    }
 }
 
 /// One axis of a table's grid as its first node, spacing and count (as

@@ -1,4 +1,4 @@
-//! Joining the shares of a table solved in pieces (`--shard I/N`) into the
+//! Joining the shares of a table solved in pieces ([`Shard`]) into the
 //! one table (CSV and sidecar) a single run would have written.
 
 use crate::io::atomic::AtomicFile;
@@ -8,7 +8,7 @@ use crate::table::grid::{Grid, Shard};
 use crate::table::sidecar::{read_sidecar, sidecar_path};
 use std::path::{Path, PathBuf};
 
-/// Joins the shares of a table made with `--shard I/N` into `out`, after
+/// Joins the shares of a table, each solved as one [`Shard`], into `out`, after
 /// checking that they come from the same version, parameters, tolerances and
 /// grid, that they are exactly the shares 1 to N, and that each holds all
 /// its rows. The result (CSV and sidecar) is byte-identical to the table
@@ -25,12 +25,7 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<(), TableWriteError> {
             v => v
                 .and_then(|v| serde_json::from_value(v.clone()).ok())
                 .filter(|s: &Shard| s.index >= 1 && s.index <= s.count)
-                .ok_or_else(|| {
-                    bad(format!(
-                        "{} is not a share: it was not made with --shard I/N",
-                        csv.display()
-                    ))
-                })?,
+                .ok_or_else(|| TableWriteError::NotAShare { path: csv.clone() })?,
         };
         let body = std::fs::read_to_string(csv)
             .map_err(|e| bad(format!("cannot read {}: {e}", csv.display())))?;

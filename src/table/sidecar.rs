@@ -9,6 +9,7 @@ use crate::solve::orbit::{OrbitWarning, SolverSettings};
 use crate::table::cell::CONTINUATION_STEP;
 use crate::table::columns;
 use crate::table::grid::{Grid, Shard};
+use crate::ErrorClass;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -138,6 +139,14 @@ pub enum SidecarError {
         #[source]
         source: serde_json::Error,
     },
+}
+
+/// A sidecar that cannot be read or is not one is input: it belongs to a
+/// table the caller named.
+impl ErrorClass for SidecarError {
+    fn is_input(&self) -> bool {
+        true
+    }
 }
 
 /// Reads the sidecar of the table `csv` ([`sidecar_path`]) as a `T`: the

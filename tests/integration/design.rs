@@ -10,6 +10,7 @@ use slipsearch::integrate::{
     Direction, Dopri5, EventSpec, Options, Span, State, Stop, System, MAX_EVENTS,
 };
 use slipsearch::params::Params;
+use slipsearch::ErrorClass;
 
 use crate::util::{slipsearch, Scratch};
 

@@ -21,6 +21,7 @@ mod cli;
 mod controller;
 mod cot;
 mod design;
+mod errors;
 mod gaintable;
 mod identify;
 mod integrator;

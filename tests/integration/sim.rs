@@ -8,7 +8,7 @@ use slipsearch::model::map::PoincareMap;
 use slipsearch::params::Params;
 use slipsearch::sim::{
     self, ApexRecord, Ground, GroundStep, Noise, Plant, PlantEvent, Push, Retarget, Scenario,
-    SimResult, SlipPlant,
+    ScenarioField, SimResult, SlipPlant,
 };
 
 use crate::fixtures::{shipped_table, step_up, APEX, H_D, PUSH, TARGET};
@@ -372,15 +372,15 @@ fn bad_scenarios_are_refused() {
     let p = Params::pogox();
     let t = shipped_table();
     let c = p.controller();
-    let cases: Vec<(Scenario, &str)> = vec![
-        (Scenario::new(0.0, TARGET), "--duration"),
-        (Scenario::new(f64::NAN, TARGET), "--duration"),
+    let cases: Vec<(Scenario, ScenarioField)> = vec![
+        (Scenario::new(0.0, TARGET), ScenarioField::Duration),
+        (Scenario::new(f64::NAN, TARGET), ScenarioField::Duration),
         (
             Scenario {
                 lag: -1.0,
                 ..Scenario::new(1.0, TARGET)
             },
-            "--lag",
+            ScenarioField::Lag,
         ),
         (
             Scenario {
@@ -391,13 +391,17 @@ fn bad_scenarios_are_refused() {
                 }],
                 ..Scenario::new(1.0, TARGET)
             },
-            "--push",
+            ScenarioField::Push,
         ),
-        (Scenario::new(1.0, Target { v_y: 0.3, ..TARGET }), "--dim"),
+        (
+            Scenario::new(1.0, Target { v_y: 0.3, ..TARGET }),
+            ScenarioField::Dimension,
+        ),
     ];
     for (sc, what) in cases {
         let e = sim::run(&p, c, t.gains(), &sc).unwrap_err();
-        assert!(e.to_string().contains(what), "{e}");
+        // The library names the quantity; the command line adds its option.
+        assert_eq!(e.field(), Some(what), "{e}");
     }
     assert!(Ground::new(vec![
         GroundStep { x: 1.0, rise: 0.1 },

@@ -37,6 +37,7 @@
 use super::oscillator::Oscillator;
 use crate::params::{short, Params};
 use crate::solve::brent::{brent, RootError};
+use crate::ErrorClass;
 use serde::Serialize;
 
 /// The vertical hopper of the design analysis, in SI units.
@@ -162,10 +163,10 @@ pub enum DesignError {
     Root(#[from] RootError),
 }
 
-impl DesignError {
-    /// Whether the error is bad input (a parameter or request that breaks a
-    /// rule), as opposed to a hop that is infeasible for valid input.
-    pub fn is_input(&self) -> bool {
+/// A parameter or request that breaks a rule is input; a hop that is
+/// infeasible for valid input, or a root search that fails, is not.
+impl ErrorClass for DesignError {
+    fn is_input(&self) -> bool {
         matches!(
             self,
             DesignError::Invalid { .. } | DesignError::ApexBelowTouchdown { .. }

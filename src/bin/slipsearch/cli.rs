@@ -32,7 +32,7 @@ pub(crate) struct ModelArgs {
 /// The parameters the flags give: the pogox values, then the file, then
 /// each `--set`.
 pub(crate) fn params(args: &ParamArgs) -> Result<Params, Failure> {
-    Params::resolve(args.params.as_deref(), &args.sets).map_err(|e| Failure::Input(e.to_string()))
+    Ok(Params::resolve(args.params.as_deref(), &args.sets)?)
 }
 
 /// `value` of the option `--name` if it is finite.
@@ -49,7 +49,7 @@ pub(crate) fn finite(name: &str, value: f64) -> Result<f64, Failure> {
 /// Checks that a plot can be drawn to `path` (a known extension), before
 /// any work.
 pub(crate) fn plot_format(path: &Path) -> Result<(), Failure> {
-    Format::from_path(path).map_err(|e| Failure::Input(e.to_string()))?;
+    Format::from_path(path)?;
     Ok(())
 }
 

@@ -1,7 +1,8 @@
 //! How a command ends when it does not succeed, and the exit code of each
 //! way: 1 for a solve or model that failed, 2 for bad input.
 
-use slipsearch::plot;
+use crate::messages::Message;
+use slipsearch::ErrorClass;
 use std::process::ExitCode;
 
 /// How a command ended.
@@ -32,13 +33,16 @@ pub(crate) fn exit_code(outcome: Result<ExitCode, Failure>) -> ExitCode {
     }
 }
 
-/// A plot that could not be made: the user's path or format (exit 2), or
-/// the drawing itself (exit 1).
-pub(crate) fn plot_failure(e: plot::PlotError) -> Failure {
-    match e {
-        plot::PlotError::Io { .. } | plot::PlotError::Format { .. } => {
-            Failure::Input(e.to_string())
+/// A library error as a failure: its message in the command line's words
+/// ([`Message`]), bad input or not as the error says itself
+/// ([`ErrorClass::is_input`]).
+impl<E: ErrorClass + Message> From<E> for Failure {
+    fn from(e: E) -> Failure {
+        let message = e.message();
+        if e.is_input() {
+            Failure::Input(message)
+        } else {
+            Failure::Solve(message)
         }
-        _ => Failure::Solve(e.to_string()),
     }
 }

@@ -8,6 +8,7 @@ use std::process::ExitCode;
 mod cli;
 mod cmd;
 mod failure;
+mod messages;
 mod progress;
 mod stdout;
 

@@ -2,10 +2,10 @@
 //! sweep of thrust-to-weight ratios (MODEL.md §11, paper Fig. 5 c).
 
 use crate::cli::{distinct_out_and_plot, finite, params, plot_format, ModelArgs};
-use crate::failure::{plot_failure, Failure};
+use crate::failure::Failure;
 use crate::stdout::{emit, print_json};
 use clap::{Args, ValueEnum};
-use slipsearch::analysis::cot::{self, CotError, CotJson, CotRequest, Start};
+use slipsearch::analysis::cot::{self, CotJson, CotRequest, Start};
 use slipsearch::analysis::point_mass::FlightController;
 use slipsearch::plot;
 use slipsearch::report;
@@ -50,25 +50,14 @@ pub(crate) struct CotArgs {
     model: ModelArgs,
 }
 
-fn cot_failure(e: CotError) -> Failure {
-    match e {
-        CotError::Invalid { .. } | CotError::Params { .. } | CotError::Scenario(_) => {
-            Failure::Input(e.to_string())
-        }
-    }
-}
-
 /// Runs the command: 0 whether or not each mode is feasible.
 pub(crate) fn run(args: CotArgs) -> Result<ExitCode, Failure> {
-    let input = Failure::Input;
     let p = params(&args.model.params)?;
     if let Some(path) = &args.plot {
         plot_format(path)?;
     }
     distinct_out_and_plot(args.out.as_deref(), args.plot.as_deref())?;
-    let twrs = Axis::parse("twr", &args.twr)
-        .map_err(|e| input(e.to_string()))?
-        .values;
+    let twrs = Axis::parse("--twr", &args.twr)?.values;
     let request = CotRequest {
         h_d: finite("height", args.height)?,
         v_d: finite("vel", args.vel)?,
@@ -78,12 +67,12 @@ pub(crate) fn run(args: CotArgs) -> Result<ExitCode, Failure> {
             StartArg::Cruise => Start::Cruise,
         },
     };
-    request.validate(&p).map_err(cot_failure)?;
+    request.validate(&p)?;
     let ctl = FlightController::default();
     // The CSV is created before any work, so an unwritable place fails at
     // once with nothing written.
     let mut csv = match &args.out {
-        Some(path) => Some(cot::create_csv(path).map_err(|e| input(e.to_string()))?),
+        Some(path) => Some(cot::create_csv(path)?),
         None => None,
     };
     let started = std::time::Instant::now();
@@ -95,7 +84,7 @@ pub(crate) fn run(args: CotArgs) -> Result<ExitCode, Failure> {
             eprint!("\r{done}/{total} TWR values, {elapsed:.1} s ");
         }
     };
-    let points = cot::sweep(&p, &request, &twrs, &ctl, &progress).map_err(cot_failure)?;
+    let points = cot::sweep(&p, &request, &twrs, &ctl, &progress)?;
     let elapsed = started.elapsed().as_secs_f64();
     if elapsed > 1.0 {
         use std::io::IsTerminal;
@@ -105,11 +94,11 @@ pub(crate) fn run(args: CotArgs) -> Result<ExitCode, Failure> {
         eprintln!("{total} TWR values in {elapsed:.1} s");
     }
     if let (Some(file), Some(path)) = (csv.take(), &args.out) {
-        cot::write_csv(file, &points).map_err(|e| Failure::Solve(e.to_string()))?;
+        cot::write_csv(file, &points)?;
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &args.plot {
-        plot::plot_cot(&points, &request, path).map_err(plot_failure)?;
+        plot::plot_cot(&points, &request, path)?;
         eprintln!("wrote {}", path.display());
     }
     if args.model.json {

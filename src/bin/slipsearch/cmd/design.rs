@@ -2,10 +2,10 @@
 //! the paper's Fig. 5 (a, b), or the thrust of one hop (`design thrust`).
 
 use crate::cli::{distinct_out_and_plot, finite, params, plot_format, ModelArgs};
-use crate::failure::{plot_failure, Failure};
+use crate::failure::Failure;
 use crate::stdout::{emit, print_json};
 use clap::{Args, Subcommand};
-use slipsearch::analysis::design::{self, DesignError, SweepSpec, VerticalHop};
+use slipsearch::analysis::design::{self, SweepSpec, VerticalHop};
 use slipsearch::plot;
 use slipsearch::report::design::{hop_text, infeasible_warning, sweep_text, SweepSummary};
 use slipsearch::table::grid::Axis;
@@ -88,27 +88,6 @@ pub(crate) fn run(args: DesignArgs) -> Result<ExitCode, Failure> {
     }
 }
 
-/// A design error as a command-line failure: bad input names the option
-/// it came from (exit 2); an infeasible hop exits 1.
-fn design_failure(e: DesignError) -> Failure {
-    if !e.is_input() {
-        return Failure::Solve(e.to_string());
-    }
-    let flag = match &e {
-        DesignError::Invalid { field, .. } => match *field {
-            "m" | "mass" => "--mass",
-            "f_lo" => "--f-lo",
-            "height" => "--height",
-            "heights" => "--heights",
-            "masses" => "--masses",
-            "stiffness" => "--stiffness",
-            _ => "parameters",
-        },
-        _ => "--height",
-    };
-    Failure::Input(format!("{flag}: {e}"))
-}
-
 /// `slipsearch design thrust`.
 fn run_thrust(args: ThrustArgs) -> Result<ExitCode, Failure> {
     let ThrustArgs {
@@ -123,11 +102,11 @@ fn run_thrust(args: ThrustArgs) -> Result<ExitCode, Failure> {
         ..VerticalHop::from_params(&p)
     };
     let h = finite("height", height)?;
-    let need = hopper.thrust_for_apex(h).map_err(design_failure)?;
+    let need = hopper.thrust_for_apex(h)?;
     if model.json {
         print_json(&need)?;
     } else {
-        let hop = hopper.hop(h, need.f_hi).map_err(design_failure)?;
+        let hop = hopper.hop(h, need.f_hi)?;
         emit(&hop_text(&hopper, h, &need, &hop, p.s_max))?;
     }
     Ok(ExitCode::SUCCESS)
@@ -140,14 +119,11 @@ fn run_sweep(args: SweepArgs) -> Result<ExitCode, Failure> {
         plot_format(path)?;
     }
     distinct_out_and_plot(args.out.as_deref(), args.plot.as_deref())?;
-    let input = |e: slipsearch::table::grid::GridError| Failure::Input(e.to_string());
     let spec = SweepSpec {
-        stiffness: Axis::parse("stiffness", &args.stiffness)
-            .map_err(input)?
-            .values,
-        masses: Axis::parse("masses", &args.masses).map_err(input)?.values,
+        stiffness: Axis::parse("--stiffness", &args.stiffness)?.values,
+        masses: Axis::parse("--masses", &args.masses)?.values,
         height_a: finite("height", args.height)?,
-        heights: Axis::parse("heights", &args.heights).map_err(input)?.values,
+        heights: Axis::parse("--heights", &args.heights)?.values,
         mass_b: finite("mass", args.mass.unwrap_or(p.m))?,
     };
     let hopper = VerticalHop {
@@ -157,24 +133,22 @@ fn run_sweep(args: SweepArgs) -> Result<ExitCode, Failure> {
     // Check F_lo against every mass it will meet, naming the option.
     for m in spec.masses.iter().chain([&spec.mass_b]) {
         if *m > 0.0 {
-            VerticalHop { m: *m, ..hopper }
-                .validate()
-                .map_err(design_failure)?;
+            VerticalHop { m: *m, ..hopper }.validate()?;
         }
     }
     // The CSV is created before any work, so an unwritable place fails at
     // once with nothing written.
     let csv = match &args.out {
-        Some(path) => Some(design::create_csv(path).map_err(|e| Failure::Input(e.to_string()))?),
+        Some(path) => Some(design::create_csv(path)?),
         None => None,
     };
-    let points = design::sweep(&hopper, &spec).map_err(design_failure)?;
+    let points = design::sweep(&hopper, &spec)?;
     if let (Some(file), Some(path)) = (csv, &args.out) {
-        design::write_csv(file, &points, p.s_max).map_err(|e| Failure::Solve(e.to_string()))?;
+        design::write_csv(file, &points, p.s_max)?;
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &args.plot {
-        plot::plot_design(&points, &spec, &hopper, path).map_err(plot_failure)?;
+        plot::plot_design(&points, &spec, &hopper, path)?;
         eprintln!("wrote {}", path.display());
     }
     if args.hopper.model.json {

@@ -56,18 +56,16 @@ pub(crate) fn run(args: ExportArgs) -> Result<ExitCode, Failure> {
             )));
         }
     }
-    let gains = GainTable::from_csv_path(&table).map_err(|e| Failure::Input(e.to_string()))?;
+    let gains = GainTable::from_csv_path(&table)?;
     // Create every file before writing any, so an unwritable one
     // leaves nothing behind.
-    let write_err = |e: slipsearch::io::WriteError| Failure::Input(e.to_string());
     let mut files = Vec::new();
     for (path, f) in &outputs {
-        files.push((AtomicFile::create(path).map_err(write_err)?, *f));
+        files.push((AtomicFile::create(path)?, *f));
     }
     for (mut file, f) in files {
-        file.line(&f(&gains))
-            .map_err(|e| Failure::Solve(e.to_string()))?;
-        file.commit().map_err(|e| Failure::Solve(e.to_string()))?;
+        file.line(&f(&gains))?;
+        file.commit()?;
     }
     for (path, _) in &outputs {
         eprintln!("wrote {}", path.display());

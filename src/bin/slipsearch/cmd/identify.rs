@@ -4,7 +4,7 @@ use crate::cli::finite;
 use crate::failure::Failure;
 use crate::stdout::{emit, print_json};
 use clap::Args;
-use slipsearch::analysis::identify::{self, IdentifyError};
+use slipsearch::analysis::identify;
 use slipsearch::report::identify::IdentifySummary;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -30,11 +30,10 @@ pub(crate) struct IdentifyArgs {
 
 /// Runs the command: 0 on a fit, 2 on a log that cannot be fitted.
 pub(crate) fn run(args: IdentifyArgs) -> Result<ExitCode, Failure> {
-    let input = |e: IdentifyError| Failure::Input(e.to_string());
     let gain = args.gain.map(|k| finite("gain", k)).transpose()?;
     let vel = args.vel.map(|v| finite("vel", v)).transpose()?;
-    let steps = identify::read_csv(&args.log).map_err(input)?;
-    let fit = identify::fit(&steps).map_err(input)?;
+    let steps = identify::read_csv(&args.log)?;
+    let fit = identify::fit(&steps)?;
     let report = IdentifySummary::new(args.log.display().to_string(), &fit, gain, vel);
     if args.json {
         print_json(&report)?;

@@ -4,7 +4,7 @@ use crate::cli::{finite, params, ModelArgs};
 use crate::failure::Failure;
 use crate::stdout::{emit, print_json};
 use clap::Args;
-use slipsearch::model::map::{Apex, MapError, PoincareMap};
+use slipsearch::model::map::{Apex, PoincareMap};
 use slipsearch::params::parse_angle;
 use slipsearch::report::orbit::MapSummary;
 use std::process::ExitCode;
@@ -44,12 +44,7 @@ pub(crate) fn run(args: MapArgs) -> Result<ExitCode, Failure> {
     })?;
     let h_d = finite("height", args.height.unwrap_or(apex.z))?;
     let mut map = PoincareMap::new(p);
-    let step = map.step(apex, u, h_d).map_err(|e| match e {
-        MapError::ApexBelowTouchdown { .. }
-        | MapError::AngleOutOfRange { .. }
-        | MapError::NonFiniteInput { .. } => Failure::Input(e.to_string()),
-        _ => Failure::Solve(e.to_string()),
-    })?;
+    let step = map.step(apex, u, h_d)?;
     let summary = MapSummary::new(apex, u, h_d, step);
     if args.model.json {
         print_json(&summary)?;

@@ -2,7 +2,6 @@
 
 use crate::failure::Failure;
 use clap::Args;
-use slipsearch::table::batch;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -20,10 +19,7 @@ pub(crate) struct MergeArgs {
 /// Runs the command: 0 when the joined table is written.
 pub(crate) fn run(args: MergeArgs) -> Result<ExitCode, Failure> {
     let MergeArgs { parts, out } = args;
-    slipsearch::table::merge::merge(&parts, &out).map_err(|e| match e {
-        batch::TableWriteError::Merge { .. } => Failure::Input(e.to_string()),
-        _ => Failure::Solve(e.to_string()),
-    })?;
+    slipsearch::table::merge::merge(&parts, &out)?;
     eprintln!("joined {} shares into {}", parts.len(), out.display());
     Ok(ExitCode::SUCCESS)
 }

@@ -1,14 +1,14 @@
 //! `slipsearch orbit`: one periodic orbit with its S2S dynamics.
 
 use crate::cli::{finite, params, plot_format, ModelArgs};
-use crate::failure::{plot_failure, Failure};
+use crate::failure::Failure;
 use crate::stdout::{emit, print_json};
 use clap::Args;
 use slipsearch::model::map::PoincareMap;
 use slipsearch::model::trajectory;
 use slipsearch::plot;
 use slipsearch::report::orbit::OrbitSummary;
-use slipsearch::solve::orbit::{self, Guess, OrbitError, OrbitRequest, SolverSettings};
+use slipsearch::solve::orbit::{self, Guess, OrbitRequest, SolverSettings};
 use slipsearch::solve::s2s;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -61,13 +61,7 @@ pub(crate) fn run(args: OrbitArgs) -> Result<ExitCode, Failure> {
         request,
         Guess::NeutralPoint,
         &SolverSettings::default(),
-    )
-    .map_err(|e| match e {
-        OrbitError::InvalidRequest { .. } | OrbitError::Conservative => {
-            Failure::Input(e.to_string())
-        }
-        _ => Failure::Solve(e.to_string()),
-    })?;
+    )?;
     let lin = s2s::linearize(&mut map, &orbit, SolverSettings::default().fd);
     if let Err(e) = &lin {
         eprintln!("warning: S2S linearisation failed: {e}");
@@ -85,9 +79,8 @@ pub(crate) fn run(args: OrbitArgs) -> Result<ExitCode, Failure> {
     }
     if let Some(path) = &plot_path {
         let (report, samples) =
-            trajectory::sample_step(&mut map, orbit.apex(), orbit.u_star, request.h_d, 1e-3)
-                .map_err(|e| Failure::Solve(e.to_string()))?;
-        plot::plot_orbit(&report, &samples, &p, path).map_err(plot_failure)?;
+            trajectory::sample_step(&mut map, orbit.apex(), orbit.u_star, request.h_d, 1e-3)?;
+        plot::plot_orbit(&report, &samples, &p, path)?;
         eprintln!("wrote {}", path.display());
     }
     if orbit.converged {

@@ -22,8 +22,8 @@ pub(crate) struct PlotArgs {
 pub(crate) fn run(args: PlotArgs) -> Result<ExitCode, Failure> {
     let PlotArgs { table, out } = args;
     plot_format(&out)?;
-    let gains = GainTable::from_csv_path(&table).map_err(|e| Failure::Input(e.to_string()))?;
-    plot::plot_table(&gains, &out).map_err(|e| Failure::Input(e.to_string()))?;
+    let gains = GainTable::from_csv_path(&table)?;
+    plot::plot_table(&gains, &out)?;
     eprintln!("wrote {}", out.display());
     Ok(ExitCode::SUCCESS)
 }

@@ -1,7 +1,7 @@
 //! `slipsearch sim`: the closed-loop simulation from the command line.
 
 use crate::cli::{finite, params, plot_format, ModelArgs};
-use crate::failure::{plot_failure, Failure};
+use crate::failure::Failure;
 use crate::stdout::{emit, print_json};
 use clap::Args;
 use slipsearch::controller::{Gains, Target};
@@ -133,7 +133,7 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
         .iter()
         .map(|t| GroundStep::parse(t).map_err(|e| input(format!("--step {e}"))))
         .collect::<Result<Vec<_>, _>>()?;
-    scenario.ground = Ground::new(steps).map_err(|e| input(e.to_string()))?;
+    scenario.ground = Ground::new(steps)?;
     for text in &args.retarget {
         let r = Retarget::parse(text).map_err(|e| input(format!("--retarget {e}")))?;
         if !spatial && r.v_y != 0.0 {
@@ -158,8 +158,8 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
             args.u_max
         ))
     })?;
-    config.validate().map_err(|e| input(e.to_string()))?;
-    scenario.validate().map_err(|e| input(e.to_string()))?;
+    config.validate()?;
+    scenario.validate()?;
     // Every ground level the run can stand on, for the apex height check.
     let levels = spot::ground_levels(&scenario.ground);
     if let Some(&top) = levels.iter().max_by(|a, b| a.total_cmp(b)) {
@@ -176,7 +176,7 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
     let solved;
     let gains: Gains<'_> = match &args.table {
         Some(path) => {
-            loaded = GainTable::from_csv_path(path).map_err(|e| input(e.to_string()))?;
+            loaded = GainTable::from_csv_path(path)?;
             warn_if_other_params(path, &p);
             loaded.gains()
         }
@@ -186,7 +186,7 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
             for (h, v, why) in &solved.failures {
                 eprintln!("warning: no orbit at h_d = {h:?} m, v_d = {v:?} m/s: {why}");
             }
-            solved.gains().map_err(|e| Failure::Solve(e.to_string()))?
+            solved.gains()?
         }
     };
     let result = match args.plant {
@@ -195,8 +195,7 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
             let rigid = slipsearch::rigid::RigidParams::from_slip(&p);
             slipsearch::rigid::run(&p, &rigid, config, gains, &scenario)
         }
-    }
-    .map_err(|e| input(e.to_string()))?;
+    }?;
     let summary = output::RunSummary::new(&result, &scenario, p.s_max);
     if args.model.json {
         print_json(&summary)?;
@@ -204,17 +203,16 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
         emit(&summary.text())?;
     }
     if let Some(path) = &args.out {
-        output::write_csv(&result.samples, path).map_err(|e| Failure::Solve(e.to_string()))?;
+        output::write_csv(&result.samples, path)?;
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &args.steps {
         let steps = slipsearch::analysis::identify::steps_from_decisions(&result.decisions);
-        slipsearch::analysis::identify::write_csv(&steps, path)
-            .map_err(|e| Failure::Solve(e.to_string()))?;
+        slipsearch::analysis::identify::write_csv(&steps, path)?;
         eprintln!("wrote {} ({} steps)", path.display(), steps.len());
     }
     if let Some(path) = &args.plot {
-        plot::plot_sim(&result, &scenario, &p, path).map_err(plot_failure)?;
+        plot::plot_sim(&result, &scenario, &p, path)?;
         eprintln!("wrote {}", path.display());
     }
     Ok(if result.fell {

@@ -60,13 +60,11 @@ pub(crate) fn run(args: TableArgs) -> Result<ExitCode, Failure> {
         params: param_args,
     } = args;
     let p = params(&param_args)?;
-    let input = |e: slipsearch::table::grid::GridError| Failure::Input(e.to_string());
     let grid = Grid::new(
-        Axis::parse("heights", &heights).map_err(input)?,
-        Axis::parse("vels", &vels).map_err(input)?,
+        Axis::parse("--heights", &heights)?,
+        Axis::parse("--vels", &vels)?,
         force,
-    )
-    .map_err(input)?;
+    )?;
     if let Some(h) = grid
         .heights
         .values
@@ -113,26 +111,23 @@ pub(crate) fn run(args: TableArgs) -> Result<ExitCode, Failure> {
     };
     // The files are created (or reopened) before any work, so an
     // unwritable place fails at once with nothing written.
-    let write_err = |e: batch::TableWriteError| Failure::Input(e.to_string());
     let mut progress = if resume {
-        Progress::resume(&job, &out).map_err(write_err)?
+        Progress::resume(&job, &out)?
     } else {
-        Progress::start(&job, &out).map_err(write_err)?
+        Progress::start(&job, &out)?
     };
     let started = std::time::Instant::now();
-    let solve_err = |e: batch::TableWriteError| Failure::Solve(e.to_string());
     let rows = shard.rows(grid.heights.len());
     let already = (progress.next_row() - rows.start) * grid.vels.len();
     let mut bar = ProgressBar::new(rows.len() * grid.vels.len(), already);
-    let complete = batch::run(&job, &mut progress, interrupt_after, |done| bar.show(done))
-        .map_err(solve_err)?;
+    let complete = batch::run(&job, &mut progress, interrupt_after, |done| bar.show(done))?;
     bar.clear();
     if !complete {
-        progress.interrupt().map_err(solve_err)?;
+        progress.interrupt()?;
         eprintln!("stopped as asked; continue with --resume");
         return Ok(ExitCode::from(1));
     }
-    let summary = progress.finish(&job, &out).map_err(solve_err)?;
+    let summary = progress.finish(&job, &out)?;
     let run = TableRun {
         cells: summary.cells,
         failed: summary.failed.len(),

@@ -6,7 +6,7 @@ use crate::failure::Failure;
 use crate::stdout::{emit, print_json};
 use clap::Args;
 use slipsearch::report::thrust_bounds::ThrustBoundsSummary;
-use slipsearch::rigid::airframe::{self, Airframe, BoundsError, Moment};
+use slipsearch::rigid::airframe::{self, Airframe, Moment};
 use std::process::ExitCode;
 
 /// The options of `slipsearch thrust-bounds`.
@@ -39,17 +39,6 @@ pub(crate) struct ThrustBoundsArgs {
     model: ModelArgs,
 }
 
-/// A bounds error as a command-line failure: a bad airframe value names its
-/// option (exit 2); a moment the rotors cannot realise exits 1.
-fn bounds_failure(e: BoundsError) -> Failure {
-    match &e {
-        BoundsError::Invalid { field, .. } => {
-            Failure::Input(format!("--{}: {e}", field.replace('_', "-")))
-        }
-        _ => Failure::Solve(e.to_string()),
-    }
-}
-
 /// Runs the command: 0 with the bounds, 1 when the moment cannot be
 /// realised.
 pub(crate) fn run(args: ThrustBoundsArgs) -> Result<ExitCode, Failure> {
@@ -73,7 +62,7 @@ pub(crate) fn run(args: ThrustBoundsArgs) -> Result<ExitCode, Failure> {
     };
     let moment = Moment { roll, pitch, yaw };
     let cap = airframe::twr_cap(&p);
-    let b = airframe::thrust_bounds(&frame, &moment, Some(cap)).map_err(bounds_failure)?;
+    let b = airframe::thrust_bounds(&frame, &moment, Some(cap))?;
     let summary = ThrustBoundsSummary::new(&b, cap, p.twr(), moment, frame);
     if model.json {
         print_json(&summary)?;
