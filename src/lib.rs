@@ -32,6 +32,8 @@
 //!   font.
 //! * [`io`]: the atomic writer every output file goes through, and CSV by
 //!   the `csv` crate's writer.
+//! * [`error`]: whether an error is bad input or a failed computation
+//!   ([`ErrorClass`]), which every error type of the crate says itself.
 //!
 //! ```
 //! use slipsearch::model::map::PoincareMap;
@@ -110,6 +112,7 @@
 
 pub mod analysis;
 pub mod controller;
+pub mod error;
 pub mod integrate;
 pub mod io;
 pub mod model;
@@ -120,3 +123,5 @@ pub mod rigid;
 pub mod sim;
 pub mod solve;
 pub mod table;
+
+pub use error::ErrorClass;

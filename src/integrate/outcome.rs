@@ -65,3 +65,10 @@ pub enum IntegrateError {
     #[error("a system may have at most {MAX_EVENTS} guards, this one has {count}")]
     TooManyEvents { count: usize },
 }
+
+/// An integration that failed: never input.
+impl crate::ErrorClass for IntegrateError {
+    fn is_input(&self) -> bool {
+        false
+    }
+}

@@ -2,6 +2,7 @@
 
 use crate::model::map::MapError;
 use crate::params::ParamError;
+use crate::ErrorClass;
 
 /// Why a canonical-SLIP computation failed.
 #[derive(Debug, thiserror::Error)]
@@ -64,4 +65,23 @@ pub enum CanonicalError {
         /// The last angle scanned (deg from the ground).
         alpha_deg: f64,
     },
+}
+
+/// Constants, energies, heights and options that break their rules are
+/// input; a map step that fails says itself; a step that reverses, a
+/// missing stable seed and an open band are results.
+impl ErrorClass for CanonicalError {
+    fn is_input(&self) -> bool {
+        match self {
+            CanonicalError::Params(_)
+            | CanonicalError::InvalidEnergy { .. }
+            | CanonicalError::NonFinite { .. }
+            | CanonicalError::AboveEnergy { .. }
+            | CanonicalError::InvalidOption { .. } => true,
+            CanonicalError::Map(e) => e.is_input(),
+            CanonicalError::Reversed { .. }
+            | CanonicalError::NoStableSeed { .. }
+            | CanonicalError::BandOpen { .. } => false,
+        }
+    }
 }
