@@ -1,6 +1,6 @@
 //! slipsearch: periodic hopping orbits and step-to-step gains for the
 //! energy-controlled damped SLIP of PogoX (Wang, Kang, Chen & Xiong,
-//! *Terrestrial Locomotion of PogoX*), as specified in `MODEL.md`.
+//! *Terrestrial Locomotion of PogoX*), as specified in `docs/model.md`.
 //!
 //! The modules are the stages the data flows through:
 //!
@@ -56,7 +56,7 @@
 //! After the pipeline, the robot's side:
 //!
 //! * [`controller`]: the embedded controller the robot runs at 200 Hz
-//!   (MODEL.md §8–9) — `core` and `libm` only, no heap, no panics — with the
+//!   (docs/model.md §8–9) — `core` and `libm` only, no heap, no panics — with the
 //!   swing and the CLF-QP energy shaping it shares with the model, reading a
 //!   borrowed gain table ([`controller::Gains`]), from a loaded
 //!   [`GainTable`](table::load::GainTable) or compiled-in constants.
@@ -89,10 +89,10 @@
 //! Beside the pipeline, the design tools of the paper:
 //!
 //! * [`analysis`]: vertical hopping with bang-bang thrust in closed form
-//!   and the design sweep over stiffness, mass and apex height (MODEL.md
+//!   and the design sweep over stiffness, mass and apex height (docs/model.md
 //!   §10, Fig. 5 a, b); the cost of transport of hopping (the closed loop of
 //!   [`sim`] with `F_min = 0`) against level flight of a thrust-bounded
-//!   point mass (MODEL.md §11, Fig. 5 c); and the S2S dynamics `A`, `B`
+//!   point mass (docs/model.md §11, Fig. 5 c); and the S2S dynamics `A`, `B`
 //!   fitted to logged steps by least squares, with standard errors, the
 //!   residual bound `δ_max` and the deadbeat error invariant set; and the
 //!   conservative SLIP's apex-height return map, its fixed points and stable

@@ -1,4 +1,4 @@
-//! Model parameters (MODEL.md §2): one validated struct, the `pogox` preset,
+//! Model parameters (docs/model.md §2): one validated struct, the `pogox` preset,
 //! TOML files and single `key=value` overrides.
 //!
 //! Every key is listed once, in [`KEYS`]; that table drives the
@@ -64,7 +64,7 @@ pub struct Params {
 }
 
 impl Params {
-    /// The `pogox` preset of MODEL.md §2.
+    /// The `pogox` preset of docs/model.md §2.
     pub const fn pogox() -> Params {
         Params {
             m: 2.5,
@@ -215,7 +215,7 @@ impl ErrorClass for ParamError {
     }
 }
 
-/// One row of the parameter table of MODEL.md §2.
+/// One row of the parameter table of docs/model.md §2.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ParamInfo {
     /// The key in parameter files and in `--set key=value`.
@@ -281,7 +281,7 @@ const fn row(
     }
 }
 
-/// Every parameter key, in the order of the table of MODEL.md §2. Validation
+/// Every parameter key, in the order of the table of docs/model.md §2. Validation
 /// checks the fields in this order, so the first bad key is the one reported.
 pub const KEYS: &[ParamInfo] = &[
     row("m", "kg", "mass", Field::M),
@@ -673,7 +673,7 @@ impl Params {
             .collect();
         let width = lines.iter().map(|(kv, _)| kv.len()).max().unwrap_or(0);
         let mut out = String::from(
-            "# slipsearch parameters (MODEL.md §2), SI units; \
+            "# slipsearch parameters (docs/model.md §2), SI units; \
              keys left out keep their pogox values\n",
         );
         for (kv, comment) in &lines {

@@ -1,4 +1,4 @@
-//! Cost of transport: hopping against flying (MODEL.md §11, paper Fig. 5 c).
+//! Cost of transport: hopping against flying (docs/model.md §11, paper Fig. 5 c).
 //!
 //! ```text
 //! COT = ∫ |F| dt / (L m g)        over a run of T_f (default 10 s),

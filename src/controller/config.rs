@@ -2,7 +2,7 @@
 
 use super::swing::{Bezier, Swing};
 
-/// The controller's constants: the model's (MODEL.md §2) and its own.
+/// The controller's constants: the model's (docs/model.md §2) and its own.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Config {
     /// Mass `m` (kg).

@@ -1,4 +1,4 @@
-//! Vertical energy shaping: the CLF-QP thrust in closed form (MODEL.md §4,
+//! Vertical energy shaping: the CLF-QP thrust in closed form (docs/model.md §4,
 //! paper eqs. 9–16).
 //!
 //! ```text

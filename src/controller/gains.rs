@@ -1,5 +1,5 @@
 //! The gain table as the controller reads it: borrowed node and cell arrays
-//! and the bilinear look-up of `(u*, K, A, B)` (MODEL.md §8).
+//! and the bilinear look-up of `(u*, K, A, B)` (docs/model.md §8).
 //!
 //! The arrays can come from a [`GainTable`](crate::table::load::GainTable)
 //! loaded at start-up ([`GainTable::gains`](crate::table::load::GainTable::gains))

@@ -1,4 +1,4 @@
-//! The embedded hopping controller the robot runs (MODEL.md §8–9).
+//! The embedded hopping controller the robot runs (docs/model.md §8–9).
 //!
 //! Written like firmware: `core` and `libm` only, no heap, no I/O and no
 //! panics in [`Controller::tick`]. Every type is fixed-size and `Copy`; the
@@ -15,13 +15,13 @@
 //!                 (zd falls through 0 between ticks)
 //! at the apex     (u*, K) = bilinear look-up at (h_d − z_g, v_d)   z_g: last foothold
 //!                 u = clamp(u* + K (xd_apex − v_d), ±u_max)        per plane (x, and y in 3-D)
-//! flight          swing of MODEL.md §3 towards u (descent) or θn (ascent)
-//!                 F_t = CLF-QP of MODEL.md §4 with F_ref = F_pre (the previous command)
+//! flight          swing of docs/model.md §3 towards u (descent) or θn (ascent)
+//!                 F_t = CLF-QP of docs/model.md §4 with F_ref = F_pre (the previous command)
 //! stance          F_t = F_min, leg angle from the estimated foothold
 //! attitude        roll = θy, pitch = asin(sin θx / cos θy), yaw held (PX4: FRD/NED, ZYX)
 //! ```
 //!
-//! Choices MODEL.md leaves open, made here:
+//! Choices the paper leaves open, made here (docs/model.md §8 gathers them):
 //!
 //! * Events fall between ticks; the controller places them in the tick
 //!   before it saw them. Touchdown: where the rest-length leg at the

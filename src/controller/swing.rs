@@ -1,4 +1,4 @@
-//! Swing-leg trajectories of the flight phases (MODEL.md §3).
+//! Swing-leg trajectories of the flight phases (docs/model.md §3).
 //!
 //! The leg is massless, so the commanded leg angle is the leg angle. In
 //! [`Swing::Bezier`] mode the leg moves along a Bézier polynomial in

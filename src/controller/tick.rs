@@ -227,7 +227,7 @@ impl<'a> Controller<'a> {
         self.phase = Some(Phase::Stance);
     }
 
-    /// First flight tick after stance: the ascent swing of MODEL.md §3 from
+    /// First flight tick after stance: the ascent swing of docs/model.md §3 from
     /// the liftoff angle at the liftoff time, with `T_up = c_up zd_lo/g_e`.
     ///
     /// Liftoff is where the spring-damper force `F_s = k (l0 − l) − d ld`
@@ -474,7 +474,7 @@ impl<'a> Controller<'a> {
 }
 
 /// The unit vector from the mass to the foot for leg angles `(θx, θy)`:
-/// `n = (sin θx, sin θy, −sqrt(1 − sin²θx − sin²θy))` (MODEL.md §1).
+/// `n = (sin θx, sin θy, −sqrt(1 − sin²θx − sin²θy))` (docs/model.md §1).
 pub fn foot_direction(leg: [f64; 2]) -> [f64; 3] {
     let (sx, _) = swing::sin_cos(leg[0]);
     let (sy, _) = swing::sin_cos(leg[1]);
@@ -483,7 +483,7 @@ pub fn foot_direction(leg: [f64; 2]) -> [f64; 3] {
 }
 
 /// The attitude `(roll, pitch)` (rad) that points the body's down axis
-/// along the leg `(θx, θy)` with yaw held (MODEL.md §8):
+/// along the leg `(θx, θy)` with yaw held (docs/model.md §8):
 /// `roll = θy`, `pitch = asin(sin θx / cos θy)`.
 pub fn attitude(leg: [f64; 2]) -> (f64, f64) {
     let (sx, _) = swing::sin_cos(leg[0]);

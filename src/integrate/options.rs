@@ -27,7 +27,7 @@ pub struct Options {
 }
 
 impl Options {
-    /// Defaults with the given tolerances: `h_min = 1e-14` s (MODEL.md §3),
+    /// Defaults with the given tolerances: `h_min = 1e-14` s (docs/model.md §3),
     /// `event_tol = 1e-12` s, hidden crossings searched, 10⁶ steps.
     pub fn new(rtol: f64, atol: f64) -> Options {
         Options {

@@ -1,4 +1,4 @@
-//! The apex-to-apex Poincaré map (MODEL.md §5).
+//! The apex-to-apex Poincaré map (docs/model.md §5).
 //!
 //! ```text
 //! (z_{k+1}, xd_{k+1}) = P(z_k, xd_k, u_k; h_d)
@@ -18,7 +18,7 @@ use crate::params::Params;
 use crate::ErrorClass;
 use serde::Serialize;
 
-/// A phase that runs longer than this has failed (MODEL.md §3) (s).
+/// A phase that runs longer than this has failed (docs/model.md §3) (s).
 pub const PHASE_TIMEOUT: f64 = 10.0;
 
 /// Largest integration step in flight (s). Guards are sampled four times per
@@ -87,7 +87,7 @@ impl ErrorClass for MapError {
     }
 }
 
-/// Everything one evaluation of the map reports (MODEL.md §5). Times are
+/// Everything one evaluation of the map reports (docs/model.md §5). Times are
 /// from apex `k`; positions are relative to the apex `x`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct StepReport {

@@ -1,4 +1,4 @@
-//! The planar energy-controlled damped SLIP (MODEL.md §1, §3): the
+//! The planar energy-controlled damped SLIP (docs/model.md §1, §3): the
 //! right-hand side and guards of each phase.
 //!
 //! The state carries three quadratures beside the mechanics, integrated
@@ -55,10 +55,10 @@ impl serde::Serialize for Phase {
     }
 }
 
-/// The swings of the continuous model (MODEL.md §3).
+/// The swings of the continuous model (docs/model.md §3).
 impl LegSwing {
     /// The ascent swing from the liftoff angle `theta_lo` (rad) at `t_lo`
-    /// (s) with vertical liftoff velocity `zd_lo` (m/s) (MODEL.md §3).
+    /// (s) with vertical liftoff velocity `zd_lo` (m/s) (docs/model.md §3).
     pub fn ascent(params: &Params, theta_lo: f64, t_lo: f64, zd_lo: f64) -> LegSwing {
         match params.swing {
             Swing::Hold => LegSwing::hold(theta_lo),

@@ -75,7 +75,7 @@ pub fn sweep_text(
             .map(|(need, _)| need)
     };
     let mut out = format!(
-        "vertical hopping design (MODEL.md §10): g = {} m/s², d = {} N·s/m, l0 = {} m, F_lo = {} N\n",
+        "vertical hopping design (docs/model.md §10): g = {} m/s², d = {} N·s/m, l0 = {} m, F_lo = {} N\n",
         hopper.g, hopper.d, hopper.l0, hopper.f_lo
     );
     out += &panel(

@@ -34,7 +34,7 @@
 //! leg   n = −u = (sin θ cos φ, sin φ, −cos θ cos φ)   at ψ = 0
 //! ```
 //!
-//! which is MODEL.md §8: `roll = θy`, `sin θx = sin θ cos θy`. The plant's
+//! which is docs/model.md §8: `roll = θy`, `sin θx = sin θ cos θy`. The plant's
 //! leg angles are read back from the body axis: `θx = asin n_x`,
 //! `θy = asin n_y`.
 //!

@@ -89,7 +89,7 @@ pub trait Plant {
 const MAX_EVENTS_PER_ADVANCE: usize = 64;
 
 /// The checks a plant makes before each integration in
-/// [`Plant::advance`]: a phase over 10 s (MODEL.md §3, as in the map) and
+/// [`Plant::advance`]: a phase over 10 s (docs/model.md §3, as in the map) and
 /// a hop that alternates touchdown and liftoff without moving on (more
 /// than 64 events in one tick) end the run.
 pub(crate) fn check_progress(t: f64, phase_start: f64, new_events: usize) -> Result<(), SimError> {

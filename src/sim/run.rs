@@ -69,7 +69,7 @@ pub fn check_run(
             recorded: scenario.record,
         });
     }
-    // The foot must clear the ground at the start (MODEL.md §3).
+    // The foot must clear the ground at the start (docs/model.md §3).
     let n = controller::foot_direction([params.theta_n, 0.0]);
     let under = scenario.ground.level(params.l0 * n[0]);
     let z_td = under + params.l0 * -n[2];

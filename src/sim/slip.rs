@@ -1,5 +1,5 @@
 //! The SLIP as a plant for the sampled controller: the 3-D point mass of
-//! MODEL.md §1, §3 and §9 on a piecewise-constant ground, with the leg and
+//! docs/model.md §1, §3 and §9 on a piecewise-constant ground, with the leg and
 //! the thrust set by the controller's command (zero-order hold between
 //! ticks) instead of by the continuous model's own swing and CLF.
 //!
@@ -324,7 +324,7 @@ impl SlipPlant {
 
     /// The apex: into descent over the same stretch; an apex with the
     /// rest-length foot below its ground is below the touchdown height
-    /// (MODEL.md §3: a failure).
+    /// (docs/model.md §3: a failure).
     fn apex(&mut self, events: &mut Vec<PlantEvent>) -> Result<(), SimError> {
         events.push(PlantEvent::Apex {
             t: self.t,

@@ -1,4 +1,4 @@
-//! Periodic orbits (MODEL.md §6): the fixed points of the Poincaré map.
+//! Periodic orbits (docs/model.md §6): the fixed points of the Poincaré map.
 //!
 //! For a request `(h_d, v_d)` find `(z*, u*)` with
 //!
@@ -9,7 +9,7 @@
 //! by Newton's method ([`newton`]: a central-difference
 //! Jacobian of four map evaluations, reused with Broyden's update while the
 //! residual contracts, and a backtracking line search on `‖r‖∞`), stopping
-//! at `‖r‖∞ ≤ 1e-9` (metres and metres per second mixed, as MODEL.md states
+//! at `‖r‖∞ ≤ 1e-9` (metres and metres per second mixed, as docs/model.md states
 //! it). The apex height is an unknown, so a request the thrust bounds cannot
 //! sustain shows honestly as `z* < h_d`.
 //!
@@ -33,7 +33,7 @@ use crate::model::map::{Apex, MapError, PoincareMap, StepReport};
 use crate::ErrorClass;
 use serde::Serialize;
 
-/// Residual max-norm at which Newton stops (MODEL.md §6).
+/// Residual max-norm at which Newton stops (docs/model.md §6).
 pub const RESIDUAL_TOL: f64 = 1e-9;
 
 /// An orbit whose apex misses `h_d` by more than this is flagged (m).

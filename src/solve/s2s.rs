@@ -1,4 +1,4 @@
-//! Step-to-step (S2S) dynamics and the deadbeat gain (MODEL.md §7, paper
+//! Step-to-step (S2S) dynamics and the deadbeat gain (docs/model.md §7, paper
 //! eq. 18).
 //!
 //! ```text

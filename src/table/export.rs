@@ -1,4 +1,4 @@
-//! A loaded [`GainTable`] as source for the embedded controller (MODEL.md
+//! A loaded [`GainTable`] as source for the embedded controller (docs/model.md
 //! §8: the table is loaded at start-up or compiled in as a constant array):
 //! Rust constants, a C header, or JSON. Each function returns the text; the
 //! caller writes the file.

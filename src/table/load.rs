@@ -1,4 +1,4 @@
-//! The gain table as the controller reads it (MODEL.md §8): the CSV that
+//! The gain table as the controller reads it (docs/model.md §8): the CSV that
 //! `slipsearch table` writes, validated, and an allocation-free bilinear
 //! look-up of `(u*, K, A, B)` at a desired `(h_d, v_d)`.
 //!

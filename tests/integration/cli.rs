@@ -486,12 +486,12 @@ fn orbit_json_is_complete_and_consistent() {
         (num(v, "height_error") - (z_star - 1.1)).abs() < 1e-15,
         "height_error ≠ z* − h_d"
     );
-    // Foot ahead at touchdown when moving forward (MODEL.md §1 sign), and
+    // Foot ahead at touchdown when moving forward (docs/model.md §1 sign), and
     // the leg angle reached is the command.
     let u_star = num(v, "u_star");
     assert!(u_star > 0.0 && u_star < 0.2, "u* = {u_star}");
 
-    // Deadbeat gain K = −A/B, and open-loop unstable A > 1 (MODEL.md §7).
+    // Deadbeat gain K = −A/B, and open-loop unstable A > 1 (docs/model.md §7).
     let (a, b, k) = (num(v, "A"), num(v, "B"), num(v, "K"));
     assert!(rel_diff(k, -a / b) <= 1e-12, "K = {k}, −A/B = {}", -a / b);
     assert!(

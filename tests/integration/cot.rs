@@ -1,4 +1,4 @@
-//! Cost of transport (MODEL.md §11, paper Fig. 5 c): the claims
+//! Cost of transport (docs/model.md §11, paper Fig. 5 c): the claims
 //! (flying infeasible at TWR ≤ 1 and feasible at 1.5; hopping feasible at
 //! 0.9 and cheaper than flying at 2), the flight against the closed-form
 //! steady and start-up flight, the hopping COT recomputed from the

@@ -1,4 +1,4 @@
-//! The vertical design analysis (MODEL.md §10) against independent truth:
+//! The vertical design analysis (docs/model.md §10) against independent truth:
 //! the same vertical model integrated numerically with the crate's
 //! Dormand–Prince integrator at a tight tolerance (phase by phase, events
 //! located on the dense output), the conservative case in closed form from
@@ -25,7 +25,7 @@ const ATOL: f64 = 1e-14;
 /// Event bracket of the reference (s).
 const EVENT_TOL: f64 = 1e-14;
 
-/// The pogox hopper of MODEL.md §10: `F_lo = 0`, `d = 15 N·s/m`.
+/// The pogox hopper of docs/model.md §10: `F_lo = 0`, `d = 15 N·s/m`.
 fn pogox() -> VerticalHop {
     VerticalHop::from_params(&Params::pogox())
 }

@@ -36,7 +36,7 @@ fn orbit_is_a_fixed_point_of_the_map() {
     // The energy controller holds the apex within 1 cm of h_d.
     assert!(o.height_error.abs() < 0.01, "{}", o.height_error);
     assert!(o.warnings.is_empty(), "{:?}", o.warnings);
-    // MODEL.md §7: velocity eigenvalue ≈ A > 1 (open-loop unstable), the
+    // docs/model.md §7: velocity eigenvalue ≈ A > 1 (open-loop unstable), the
     // height eigenvalue ≈ 0 under the energy controller.
     assert!(s.a > 1.0, "A = {}", s.a);
     assert!((s.eigenvalues[0].re - s.a).abs() < 1e-3 * s.a);
@@ -48,7 +48,7 @@ fn orbit_is_a_fixed_point_of_the_map() {
 
 /// Over one periodic step the thrust's work equals the damper's dissipation
 /// plus the spring energy ½ k s_lo² left in the massless leg at liftoff
-/// (MODEL.md §3), to 1e-6 relative.
+/// (docs/model.md §3), to 1e-6 relative.
 #[test]
 fn energy_balance_on_periodic_orbits() {
     for &(h, v) in &[(1.1, 0.5), (0.8, 0.0), (1.3, -1.0)] {
@@ -322,7 +322,7 @@ fn touchdown_on_a_swing_dip_is_found() {
 }
 
 /// From a poor first guess Newton lands on a spurious fixed point whose apex
-/// skims just above the touchdown height (MODEL.md §6); it is flagged, and
+/// skims just above the touchdown height (docs/model.md §6); it is flagged, and
 /// the default first guess finds the real orbit.
 #[test]
 fn spurious_orbit_is_flagged() {

@@ -1,4 +1,4 @@
-//! Parameters (MODEL.md §2): validation rules, `--set` overrides, TOML files.
+//! Parameters (docs/model.md §2): validation rules, `--set` overrides, TOML files.
 
 use std::path::{Path, PathBuf};
 
@@ -7,7 +7,7 @@ use slipsearch::params::{parse_angle, ParamError, Params, KEYS};
 
 use crate::util::Scratch;
 
-/// The keys of MODEL.md §2, in the order of its table.
+/// The keys of docs/model.md §2, in the order of its table.
 const MODEL_KEYS: [&str; 17] = [
     "m", "g", "k", "d", "l0", "s_max", "f_min", "f_max", "gamma", "p", "theta_n", "c_up", "c_down",
     "bezier", "swing", "rtol", "atol",

@@ -15,7 +15,7 @@
 //! y'  = P(y; α0)                         next apex height         (m)
 //! α0  = π/2 − u                          angle of attack from the ground;
 //!                                        u = leg angle from the vertical,
-//!                                        foot ahead (MODEL.md §1)
+//!                                        foot ahead (docs/model.md §1)
 //! ```
 //!
 //! An apex height is feasible for `α0` when the leg can be held there and

@@ -1,4 +1,4 @@
-//! Vertical hopping design analysis (MODEL.md §10, paper Fig. 5 a, b): how
+//! Vertical hopping design analysis (docs/model.md §10, paper Fig. 5 a, b): how
 //! much bang-bang thrust a periodic vertical hop needs, in closed form.
 //!
 //! * [`vertical_hop`]: one hop phase by phase and the thrust that makes it

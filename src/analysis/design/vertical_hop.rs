@@ -281,7 +281,7 @@ pub const APEX_TOL: f64 = 1e-9;
 
 impl VerticalHop {
     /// The vertical hopper of `params` (`m`, `g`, `k`, `d`, `l0`) with the
-    /// descending thrust of MODEL.md §10, `F_lo = 0`.
+    /// descending thrust of docs/model.md §10, `F_lo = 0`.
     pub fn from_params(params: &Params) -> VerticalHop {
         VerticalHop {
             m: params.m,

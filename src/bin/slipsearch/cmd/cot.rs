@@ -1,5 +1,5 @@
 //! `slipsearch cot`: the cost of transport of hopping against flying over a
-//! sweep of thrust-to-weight ratios (MODEL.md §11, paper Fig. 5 c).
+//! sweep of thrust-to-weight ratios (docs/model.md §11, paper Fig. 5 c).
 
 use crate::cli::{distinct_out_and_plot, finite, params, plot_format, ModelArgs};
 use crate::failure::Failure;

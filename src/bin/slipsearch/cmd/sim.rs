@@ -17,7 +17,7 @@ use std::process::ExitCode;
 /// The plant the controller runs against.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub(crate) enum PlantKind {
-    /// The SLIP the controller is designed on (MODEL.md §1, §3, §9).
+    /// The SLIP the controller is designed on (docs/model.md §1, §3, §9).
     Slip,
     /// The rigid-body PogoX (`pogox-rigid`: body, foot, rotors and the
     /// attitude loop; paper §III) built on the run's parameters.
