@@ -591,6 +591,13 @@ impl Params {
         Ok(params)
     }
 
+    /// Whether `text` (as [`Params::to_toml`] writes it, e.g. in a table's
+    /// sidecar) holds exactly these parameters. Only the values count, not
+    /// the comments or the layout of the text.
+    pub fn matches_toml(&self, text: &str) -> bool {
+        Params::load_toml_str(text, Path::new("")).is_ok_and(|found| found == *self)
+    }
+
     /// Reads and validates a parameter file; see [`Params::from_toml_str`].
     pub fn from_file(path: &Path) -> Result<Params, ParamError> {
         let params = Params::load_file(path)?;

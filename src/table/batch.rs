@@ -164,7 +164,12 @@ impl Progress {
             .next()
             .and_then(|l| serde_json::from_str(l).ok())
             .ok_or_else(|| bad("its journal is unreadable".into()))?;
-        if found != manifest(job) {
+        let expected = manifest(job);
+        let same_run = found.version == expected.version
+            && found.grid == expected.grid
+            && found.shard == expected.shard
+            && job.params.matches_toml(&found.params_toml);
+        if !same_run {
             return Err(TableWriteError::OtherRun {
                 path: out.to_owned(),
             });

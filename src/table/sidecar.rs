@@ -122,6 +122,15 @@ pub struct SidecarParams {
     pub params_toml: String,
 }
 
+impl SidecarParams {
+    /// Whether the table was solved with the parameters `p` (compared by
+    /// value, so a sidecar written by another version with other comments
+    /// in its TOML still matches).
+    pub fn is_for(&self, p: &Params) -> bool {
+        p.matches_toml(&self.params_toml)
+    }
+}
+
 /// Why a sidecar could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum SidecarError {
@@ -185,5 +194,27 @@ mod tests {
         let found: SidecarParams = read_sidecar(&csv).unwrap();
         assert_eq!(found.params_toml, "m = 1\n");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// Parameters are compared by value: a sidecar whose TOML has another
+    /// header comment (as written by an earlier version) is still this
+    /// model's, while one changed value is not.
+    #[test]
+    fn sidecar_parameters_match_by_value() {
+        let p = Params::pogox();
+        let text = p.to_toml();
+        let (header, body) = text.split_once('\n').unwrap();
+        assert!(header.starts_with('#'));
+        let older = SidecarParams {
+            params_toml: format!("# slipsearch parameters (MODEL.md §2), SI units\n{body}"),
+        };
+        assert!(older.is_for(&p));
+        let mut stiffer = p;
+        stiffer.k += 1.0;
+        assert!(!older.is_for(&stiffer));
+        let broken = SidecarParams {
+            params_toml: "k = \"soft\"\n".into(),
+        };
+        assert!(!broken.is_for(&p));
     }
 }

@@ -233,7 +233,7 @@ fn warn_if_other_params(path: &std::path::Path, p: &slipsearch::params::Params) 
     let Ok(found) = read_sidecar::<SidecarParams>(path) else {
         return;
     };
-    if found.params_toml != p.to_toml() {
+    if !found.is_for(p) {
         eprintln!(
             "warning: {} was solved with other parameters than this run's (see {}); its gains \
              are not this model's",
