@@ -61,7 +61,7 @@ pub const COLLINEAR_TOL: f64 = 1e-8;
 
 /// One logged step.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct Step {
+pub struct LoggedStep {
     /// Apex forward velocity `xd_k` (m/s).
     pub xd: f64,
     /// Touchdown command `u_k` (rad).
@@ -220,7 +220,7 @@ impl Fit {
     }
 
     /// The residual of `step` (m/s).
-    pub fn residual(&self, s: &Step) -> f64 {
+    pub fn residual(&self, s: &LoggedStep) -> f64 {
         s.xd_next - (self.a * s.xd + self.b * s.u + self.c)
     }
 }
@@ -232,7 +232,7 @@ pub fn invariant_bound(a_cl: f64, delta_max: f64) -> Option<f64> {
 }
 
 /// Fits `xd_{k+1} = A xd_k + B u_k + c` to `steps` by least squares.
-pub fn fit(steps: &[Step]) -> Result<Fit, IdentifyError> {
+pub fn fit(steps: &[LoggedStep]) -> Result<Fit, IdentifyError> {
     for (i, s) in steps.iter().enumerate() {
         for (column, value) in [("xd_k", s.xd), ("u_k", s.u), ("xd_next", s.xd_next)] {
             if !value.is_finite() {
@@ -255,9 +255,9 @@ pub fn fit(steps: &[Step]) -> Result<Fit, IdentifyError> {
         return Err(IdentifyError::ConstantVelocity { xd: steps[0].xd, n });
     }
     // Collinearity of the standardised regressors.
-    let mean = |f: fn(&Step) -> f64| steps.iter().map(f).sum::<f64>() / n as f64;
+    let mean = |f: fn(&LoggedStep) -> f64| steps.iter().map(f).sum::<f64>() / n as f64;
     let (mx, mu) = (mean(|s| s.xd), mean(|s| s.u));
-    let sd = |f: fn(&Step) -> f64, m: f64| {
+    let sd = |f: fn(&LoggedStep) -> f64, m: f64| {
         (steps.iter().map(|s| (f(s) - m).powi(2)).sum::<f64>() / n as f64).sqrt()
     };
     let (sx, su) = (sd(|s| s.xd, mx), sd(|s| s.u, mu));
@@ -323,7 +323,7 @@ pub fn fit(steps: &[Step]) -> Result<Fit, IdentifyError> {
 
 /// Reads a step log (CSV with a header naming `xd_k`, `u_k` and `xd_next`
 /// in any order; other columns are ignored) from `text`.
-pub fn parse_csv(text: &str, path: Option<&Path>) -> Result<Vec<Step>, IdentifyError> {
+pub fn parse_csv(text: &str, path: Option<&Path>) -> Result<Vec<LoggedStep>, IdentifyError> {
     let path = path.map(Path::to_owned);
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
@@ -357,7 +357,7 @@ pub fn parse_csv(text: &str, path: Option<&Path>) -> Result<Vec<Step>, IdentifyE
                 message: format!("{column} `{field}` is not a number"),
             })?;
         }
-        steps.push(Step {
+        steps.push(LoggedStep {
             xd: v[0],
             u: v[1],
             xd_next: v[2],
@@ -367,7 +367,7 @@ pub fn parse_csv(text: &str, path: Option<&Path>) -> Result<Vec<Step>, IdentifyE
 }
 
 /// Reads a step log from a file.
-pub fn read_csv(path: &Path) -> Result<Vec<Step>, IdentifyError> {
+pub fn read_csv(path: &Path) -> Result<Vec<LoggedStep>, IdentifyError> {
     let text = std::fs::read_to_string(path).map_err(|source| IdentifyError::Read {
         path: path.to_owned(),
         source,
@@ -378,10 +378,10 @@ pub fn read_csv(path: &Path) -> Result<Vec<Step>, IdentifyError> {
 /// The steps of a closed-loop run: one per pair of consecutive apex
 /// decisions, the measured forward velocity of decision `k`, its touchdown
 /// command, and the measured forward velocity of decision `k + 1`.
-pub fn steps_from_decisions(decisions: &[Decision]) -> Vec<Step> {
+pub fn steps_from_decisions(decisions: &[Decision]) -> Vec<LoggedStep> {
     decisions
         .windows(2)
-        .map(|w| Step {
+        .map(|w| LoggedStep {
             xd: w[0].velocity[0],
             u: w[0].u[0],
             xd_next: w[1].velocity[0],
@@ -391,18 +391,18 @@ pub fn steps_from_decisions(decisions: &[Decision]) -> Vec<Step> {
 
 /// The fields of one CSV row, in their shortest form that reads back
 /// exactly.
-fn record(s: &Step) -> [String; 3] {
+fn record(s: &LoggedStep) -> [String; 3] {
     [num(s.xd), num(s.u), num(s.xd_next)]
 }
 
 /// One CSV row of [`CSV_HEADER`] (values written so that they read back
 /// exactly).
-pub fn csv_row(s: &Step) -> String {
+pub fn csv_row(s: &LoggedStep) -> String {
     line(record(s))
 }
 
 /// Writes `steps` as a step log to `path`, atomically.
-pub fn write_csv(steps: &[Step], path: &Path) -> Result<(), WriteError> {
+pub fn write_csv(steps: &[LoggedStep], path: &Path) -> Result<(), WriteError> {
     let mut file = CsvFile::create(path, COLUMNS)?;
     for s in steps {
         file.record(record(s))?;

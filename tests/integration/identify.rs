@@ -5,7 +5,7 @@
 //! degenerate logs are refused, on the command line with exit code 2.
 
 use nalgebra::{Matrix3, Vector3};
-use slipsearch::analysis::identify::{self, IdentifyError, Step};
+use slipsearch::analysis::identify::{self, IdentifyError, LoggedStep};
 use slipsearch::model::map::{Apex, PoincareMap};
 use slipsearch::params::Params;
 use slipsearch::sim::noise::Gaussian;
@@ -18,7 +18,7 @@ use crate::util::{slipsearch, Scratch};
 /// Steps of the pogox map at random `(xd, u)` around the orbit at 1.1 m,
 /// 0.5 m/s (σ 0.03 m/s and 3 mrad), the next velocity with Gaussian noise
 /// `noise` (m/s); and the orbit's finite-difference `(A, B)`.
-fn map_steps(n: usize, noise: f64, seed: u64) -> (Vec<Step>, (f64, f64)) {
+fn map_steps(n: usize, noise: f64, seed: u64) -> (Vec<LoggedStep>, (f64, f64)) {
     let mut map = PoincareMap::new(Params::pogox());
     let o = solve_orbit(&mut map, REQUEST).unwrap();
     assert!(o.converged);
@@ -31,7 +31,7 @@ fn map_steps(n: usize, noise: f64, seed: u64) -> (Vec<Step>, (f64, f64)) {
             let next = map
                 .next_apex(Apex { z: o.z_star, xd }, u, REQUEST.h_d)
                 .unwrap();
-            Step {
+            LoggedStep {
                 xd,
                 u,
                 xd_next: next.v_next + noise * rng.normal(),
@@ -72,7 +72,7 @@ fn the_fit_recovers_the_map_s_a_and_b_within_two_standard_errors() {
 }
 
 /// `(XᵀX)⁻¹ Xᵀy` and `σ̂² (XᵀX)⁻¹` from the normal equations, in nalgebra.
-fn normal_equations(steps: &[Step]) -> (Vector3<f64>, Matrix3<f64>) {
+fn normal_equations(steps: &[LoggedStep]) -> (Vector3<f64>, Matrix3<f64>) {
     let mut xtx = Matrix3::zeros();
     let mut xty = Vector3::zeros();
     for s in steps {
@@ -90,12 +90,17 @@ fn normal_equations(steps: &[Step]) -> (Vector3<f64>, Matrix3<f64>) {
 }
 
 /// Steps of a known linear model with Gaussian noise `sigma`.
-fn linear_steps(n: usize, (a, b, c): (f64, f64, f64), sigma: f64, rng: &mut Gaussian) -> Vec<Step> {
+fn linear_steps(
+    n: usize,
+    (a, b, c): (f64, f64, f64),
+    sigma: f64,
+    rng: &mut Gaussian,
+) -> Vec<LoggedStep> {
     (0..n)
         .map(|_| {
             let xd = 0.5 + 0.1 * rng.normal();
             let u = 0.03 + 0.01 * rng.normal();
-            Step {
+            LoggedStep {
                 xd,
                 u,
                 xd_next: a * xd + b * u + c + sigma * rng.normal(),
@@ -187,7 +192,7 @@ fn the_error_set_is_invariant() {
 
 #[test]
 fn degenerate_logs_are_refused() {
-    let step = |xd, u, xd_next| Step { xd, u, xd_next };
+    let step = |xd, u, xd_next| LoggedStep { xd, u, xd_next };
     let few = vec![
         step(0.5, 0.03, 0.5),
         step(0.6, 0.04, 0.6),
@@ -197,14 +202,14 @@ fn degenerate_logs_are_refused() {
         identify::fit(&few),
         Err(IdentifyError::TooFewSteps { n: 3 })
     ));
-    let constant_u: Vec<Step> = (0..10)
+    let constant_u: Vec<LoggedStep> = (0..10)
         .map(|i| step(0.5 + 0.01 * i as f64, 0.03, 0.5))
         .collect();
     assert!(matches!(
         identify::fit(&constant_u),
         Err(IdentifyError::ConstantInput { n: 10, .. })
     ));
-    let constant_xd: Vec<Step> = (0..10)
+    let constant_xd: Vec<LoggedStep> = (0..10)
         .map(|i| step(0.5, 0.03 + 0.001 * i as f64, 0.5))
         .collect();
     assert!(matches!(
@@ -212,7 +217,7 @@ fn degenerate_logs_are_refused() {
         Err(IdentifyError::ConstantVelocity { .. })
     ));
     // A closed loop with one target: u = u* + K (xd − v_d) exactly.
-    let closed: Vec<Step> = (0..10)
+    let closed: Vec<LoggedStep> = (0..10)
         .map(|i| {
             let xd = 0.5 + 0.013 * (i as f64).sin();
             step(xd, 0.036 + 0.144 * (xd - 0.5), 0.5)
@@ -242,7 +247,7 @@ fn csv_logs_are_read_by_column_name() {
     let steps = identify::parse_csv(text, None).unwrap();
     assert_eq!(
         steps[1],
-        Step {
+        LoggedStep {
             xd: 0.55,
             u: 0.04,
             xd_next: 0.41
