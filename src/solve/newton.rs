@@ -207,17 +207,19 @@ pub fn solve<E>(
 mod tests {
     use super::*;
 
+    /// Tight tolerance, small central-difference steps.
+    const OPTIONS: NewtonOptions = NewtonOptions {
+        tol: 1e-13,
+        max_iter: 30,
+        steps: [1e-6, 1e-6],
+    };
+
     /// `r(x) = (x0² − 2, x0 x1 − 3)` has the root `(√2, 3/√2)`; Newton
     /// converges to it quadratically from a nearby start.
     #[test]
     fn finds_the_root_of_a_known_system() {
-        let options = NewtonOptions {
-            tol: 1e-13,
-            max_iter: 30,
-            steps: [1e-6, 1e-6],
-        };
         let r = |x: [f64; 2]| Ok::<_, ()>([x[0] * x[0] - 2.0, x[0] * x[1] - 3.0]);
-        let end = solve(r, [1.0, 1.0], None, &options).unwrap();
+        let end = solve(r, [1.0, 1.0], None, &OPTIONS).unwrap();
         assert_eq!(end.stop, NewtonStop::Converged);
         let s2 = 2f64.sqrt();
         assert!((end.x[0] - s2).abs() < 1e-12 && (end.x[1] - 3.0 / s2).abs() < 1e-12);
@@ -226,13 +228,8 @@ mod tests {
     /// A residual independent of `x1` has a singular Jacobian.
     #[test]
     fn a_singular_jacobian_is_an_error() {
-        let options = NewtonOptions {
-            tol: 1e-12,
-            max_iter: 10,
-            steps: [1e-6, 1e-6],
-        };
         let r = |x: [f64; 2]| Ok::<_, ()>([x[0] - 1.0, 2.0 * (x[0] - 1.0)]);
-        let e = solve(r, [3.0, 0.0], None, &options).unwrap_err();
+        let e = solve(r, [3.0, 0.0], None, &OPTIONS).unwrap_err();
         assert!(matches!(e, NewtonError::Singular { .. }));
     }
 }

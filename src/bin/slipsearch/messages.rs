@@ -21,10 +21,16 @@ use slipsearch::table::load::TableError;
 
 /// A library error as the command line says it.
 pub(crate) trait Message: std::fmt::Display {
+    /// What follows the library's message: advice that names commands or
+    /// options; nothing by default.
+    fn advice(&self) -> &'static str {
+        ""
+    }
+
     /// The message with the options and advice added; the library's own
     /// when there is nothing to add.
     fn message(&self) -> String {
-        self.to_string()
+        format!("{self}{}", self.advice())
     }
 }
 
@@ -86,12 +92,10 @@ fn airframe_option(field: &str) -> String {
 }
 
 impl Message for GridError {
-    fn message(&self) -> String {
+    fn advice(&self) -> &'static str {
         match self {
-            GridError::TooLarge { .. } => {
-                format!("{self}: pass --force if you mean it, or coarsen the grid")
-            }
-            _ => self.to_string(),
+            GridError::TooLarge { .. } => ": pass --force if you mean it, or coarsen the grid",
+            _ => "",
         }
     }
 }
@@ -148,26 +152,24 @@ impl Message for BoundsError {
 }
 
 impl Message for IdentifyError {
-    fn message(&self) -> String {
-        let advice = match self {
+    fn advice(&self) -> &'static str {
+        match self {
             IdentifyError::MissingColumn { .. } => ", as `slipsearch sim --steps FILE` writes them",
             IdentifyError::ConstantInput { .. } => " (e.g. slipsearch sim --retarget)",
             IdentifyError::ConstantVelocity { .. } => " (pushes, --retarget)",
             IdentifyError::Collinear { .. } => " (slipsearch sim --retarget)",
             _ => "",
-        };
-        format!("{self}{advice}")
+        }
     }
 }
 
 impl Message for TableWriteError {
-    fn message(&self) -> String {
-        let advice = match self {
+    fn advice(&self) -> &'static str {
+        match self {
             TableWriteError::NotAShare { .. } => ": it was not made with --shard I/N",
             TableWriteError::OtherRun { .. } => " without --resume",
             _ => "",
-        };
-        format!("{self}{advice}")
+        }
     }
 }
 
@@ -181,12 +183,10 @@ impl Message for ParamError {
 }
 
 impl Message for OrbitError {
-    fn message(&self) -> String {
+    fn advice(&self) -> &'static str {
         match self {
-            OrbitError::Conservative => {
-                format!("{self}; use `slipsearch map` for the canonical SLIP")
-            }
-            _ => self.to_string(),
+            OrbitError::Conservative => "; use `slipsearch map` for the canonical SLIP",
+            _ => "",
         }
     }
 }
