@@ -6,7 +6,7 @@ use crate::stdout::{emit, print_json};
 use clap::Args;
 use slipsearch::controller::{Gains, Target};
 use slipsearch::plot;
-use slipsearch::report::sim as output;
+use slipsearch::report;
 use slipsearch::sim::{self, Ground, GroundStep, Noise, Push, Retarget, Scenario};
 use slipsearch::table::load::GainTable;
 use slipsearch::table::sidecar::{read_sidecar, sidecar_path, SidecarParams};
@@ -163,7 +163,7 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
     // Every ground level the run can stand on, for the apex height check.
     let levels = spot::ground_levels(&scenario.ground);
     if let Some(&top) = levels.iter().max_by(|a, b| a.total_cmp(b)) {
-        if target.h_d - top <= p.l0 {
+        if !slipsearch::solve::orbit::apex_above_touchdown(&p, target.h_d - top) {
             return Err(input(format!(
                 "--height {:?} m is not above the touchdown height on the highest ground \
                  ({top:?} m): the apex must be more than l0 = {} m above it",
@@ -196,14 +196,14 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
             slipsearch::rigid::run(&p, &rigid, config, gains, &scenario)
         }
     }?;
-    let summary = output::RunSummary::new(&result, &scenario, p.s_max);
+    let summary = report::sim::RunSummary::new(&result, &scenario, p.s_max);
     if args.model.json {
         print_json(&summary)?;
     } else {
         emit(&summary.text())?;
     }
     if let Some(path) = &args.out {
-        output::write_csv(&result.samples, path)?;
+        report::sim::write_csv(&result.samples, path)?;
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &args.steps {
