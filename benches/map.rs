@@ -11,8 +11,10 @@ use slipsearch::params::Params;
 use slipsearch::sim::{self, Scenario};
 use slipsearch::solve::orbit::{self, Guess, SolverSettings};
 use slipsearch::solve::s2s;
-use slipsearch::table::batch::{self, Job, Progress, Shard};
+use slipsearch::table::batch::{self, Job, Progress};
+use slipsearch::table::grid::Shard;
 use slipsearch::table::grid::{Axis, Grid};
+use slipsearch::table::sidecar::sidecar_path;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -123,6 +125,6 @@ fn main() {
             });
         }
         let _ = std::fs::remove_file(&out);
-        let _ = std::fs::remove_file(batch::sidecar_path(&out));
+        let _ = std::fs::remove_file(sidecar_path(&out));
     }
 }

@@ -19,7 +19,7 @@ pub struct OrbitSummary {
     /// Whether Newton met the residual tolerance.
     pub converged: bool,
     /// Why Newton stopped.
-    pub stop: crate::solve::orbit::NewtonStop,
+    pub stop: crate::solve::newton::NewtonStop,
     /// Apex height of the orbit (m).
     pub z_star: f64,
     /// Touchdown angle of the orbit (rad).

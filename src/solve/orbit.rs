@@ -25,10 +25,9 @@
 //! or collapses onto the touchdown height from the default guess and
 //! continuation alike.
 
+use super::fd::FdSteps;
 use super::newton;
-// The parts of the solver's settings and results defined beside it.
-pub use super::fd::FdSteps;
-pub use super::newton::NewtonStop;
+use super::newton::NewtonStop;
 use crate::model::map::{Apex, MapError, PoincareMap, StepReport};
 use crate::ErrorClass;
 use serde::Serialize;

@@ -12,9 +12,9 @@
 
 // What a caller of a run needs beside `Job`: the share type and where the
 // run's files go.
-pub use crate::io::atomic::partial_path;
-pub use crate::table::grid::Shard;
-pub use crate::table::sidecar::sidecar_path;
+use crate::io::atomic::partial_path;
+use crate::table::grid::Shard;
+use crate::table::sidecar::sidecar_path;
 
 use crate::io::atomic::{AtomicFile, WriteError, WriteStage};
 use crate::params::Params;

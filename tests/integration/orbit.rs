@@ -4,9 +4,8 @@
 use slipsearch::model::map::{Apex, MapError, PoincareMap};
 use slipsearch::model::phases::Phase;
 use slipsearch::params::Params;
-use slipsearch::solve::orbit::{
-    self, FdSteps, Guess, Orbit, OrbitError, OrbitRequest, SolverSettings,
-};
+use slipsearch::solve::fd::FdSteps;
+use slipsearch::solve::orbit::{self, Guess, Orbit, OrbitError, OrbitRequest, SolverSettings};
 use slipsearch::solve::s2s::{self, S2s};
 
 use crate::fixtures::{solve_orbit, unpowered, APEX, H_D, REQUEST, V_D};

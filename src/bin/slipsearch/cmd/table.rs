@@ -7,8 +7,10 @@ use crate::progress::ProgressBar;
 use clap::Args;
 use slipsearch::report::table::TableRun;
 use slipsearch::solve::orbit;
-use slipsearch::table::batch::{self, Job, Progress, Shard};
+use slipsearch::table::batch::{self, Job, Progress};
+use slipsearch::table::grid::Shard;
 use slipsearch::table::grid::{Axis, Grid};
+use slipsearch::table::sidecar::sidecar_path;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -97,7 +99,7 @@ pub(crate) fn run(args: TableArgs) -> Result<ExitCode, Failure> {
             grid.heights.len()
         )));
     }
-    if batch::sidecar_path(&out) == out {
+    if sidecar_path(&out) == out {
         return Err(Failure::Input(format!(
             "--out {} would be overwritten by its JSON sidecar: give the table a .csv name",
             out.display()
@@ -135,7 +137,7 @@ pub(crate) fn run(args: TableArgs) -> Result<ExitCode, Failure> {
         seconds: started.elapsed().as_secs_f64(),
         threads,
         table: &out,
-        sidecar: &batch::sidecar_path(&out),
+        sidecar: &sidecar_path(&out),
     };
     eprintln!("{}", run.text());
     Ok(ExitCode::SUCCESS)
