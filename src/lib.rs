@@ -118,6 +118,7 @@ pub mod error;
 pub mod integrate;
 pub mod io;
 pub mod model;
+pub mod number;
 pub mod params;
 pub mod plot;
 pub mod report;

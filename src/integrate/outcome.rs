@@ -2,6 +2,7 @@
 //! span, why it stopped, the end state, the work counters and the failures.
 
 use super::system::{State, MAX_EVENTS};
+use crate::number::Sig;
 
 /// Where one call of [`Dopri5::solve`](super::Dopri5::solve) must stop or step exactly.
 #[derive(Clone, Copy, Debug)]
@@ -53,13 +54,19 @@ pub struct Stats {
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum IntegrateError {
     /// The step size control asked for a step below `h_min`.
-    #[error("integration step fell to {h:e} s (below the limit) at t = {t:?} s")]
+    #[error(
+        "integration step fell to {h:e} s (below the limit) at t = {} s",
+        Sig(*t)
+    )]
     StepSizeTooSmall { t: f64, h: f64 },
     /// The right-hand side produced a non-finite value.
-    #[error("the right-hand side is not finite at t = {t:?} s")]
+    #[error("the right-hand side is not finite at t = {} s", Sig(*t))]
     NonFinite { t: f64 },
     /// More than `max_steps` accepted steps.
-    #[error("more than {steps} integration steps without reaching t = {t_end:?} s")]
+    #[error(
+        "more than {steps} integration steps without reaching t = {} s",
+        Sig(*t_end)
+    )]
     TooManySteps { steps: usize, t_end: f64 },
     /// The system declares more guards than [`MAX_EVENTS`].
     #[error("a system may have at most {MAX_EVENTS} guards, this one has {count}")]

@@ -101,9 +101,12 @@ fn builder() -> csv::WriterBuilder {
 }
 
 fn write_error(path: &Path, e: csv::Error) -> WriteError {
+    // The writer's other kinds (UTF-8, field counts, serialisation) are
+    // defects of ours; csv::Error says them as sentences.
+    let text = e.to_string();
     let source = match e.into_kind() {
         csv::ErrorKind::Io(io) => io,
-        other => std::io::Error::other(format!("{other:?}")),
+        _ => std::io::Error::other(text),
     };
     WriteError {
         path: path.to_owned(),

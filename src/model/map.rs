@@ -14,6 +14,7 @@ use crate::integrate::{
 use crate::model::phases::{
     ix, Flight, LegSwing, Phase, Stance, GROUND, N, N_MECHANICS, PEAK_COMPRESSION,
 };
+use crate::number::Sig;
 use crate::params::Params;
 use crate::ErrorClass;
 use serde::Serialize;
@@ -47,20 +48,22 @@ pub enum MapError {
     /// The apex is at or below the touchdown height: the foot would start in
     /// the ground (at the apex angle or the touchdown command, the higher).
     #[error(
-        "apex height {z:?} m is at or below the touchdown height {z_td:?} m (l0 cos θ at the apex \
-         or at touchdown): the foot would start in the ground"
+        "apex height {z:?} m is at or below the touchdown height {} m (l0 cos θ at the apex \
+         or at touchdown): the foot would start in the ground",
+        Sig(*z_td)
     )]
     ApexBelowTouchdown { z: f64, z_td: f64 },
     /// The mass itself reached the ground.
-    #[error("the mass reached the ground in {phase} at t = {t:?} s")]
+    #[error("the mass reached the ground in {phase} at t = {} s", Sig(*t))]
     MassHitGround { phase: Phase, t: f64 },
     /// The robot leaves the ground moving down or not at all.
-    #[error("liftoff with vertical velocity {zd_lo:?} m/s ≤ 0: no ascent")]
+    #[error("liftoff with vertical velocity {} m/s ≤ 0: no ascent", Sig(*zd_lo))]
     NoAscent { zd_lo: f64 },
     /// A touchdown that does not stick after many rebounds (a plant with a
     /// foot mass only).
     #[error(
-        "the foot rebounded more than 64 times at the touchdown at t = {t:?} s without sticking"
+        "the foot rebounded more than 64 times at the touchdown at t = {} s without sticking",
+        Sig(*t)
     )]
     Chatter { t: f64 },
     /// A phase lasted longer than [`PHASE_TIMEOUT`].

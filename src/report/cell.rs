@@ -4,6 +4,6 @@
 pub fn cell(x: Option<f64>) -> String {
     x.map_or_else(
         || "-".to_owned(),
-        |v| format!("{:.4}", super::number::Num(v)),
+        |v| format!("{:.4}", crate::number::Num(v)),
     )
 }

@@ -4,8 +4,8 @@
 //! [`crate::analysis::cot::CotJson`].)
 
 use super::cell::cell;
-use super::number::Num;
 use crate::analysis::cot::{CotPoint, CotRequest, Start};
+use crate::number::Num;
 
 /// The sweep `points` of `request` for mass `m` (kg) under gravity `g`
 /// (m/s²) as a text table, `-` for an infeasible run, its reasons below.

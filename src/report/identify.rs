@@ -3,6 +3,7 @@
 //! that holds a given velocity, as a readable summary or as one JSON object.
 
 use crate::analysis::identify::{ClosedLoop, Fit};
+use crate::number::Num;
 use serde::Serialize;
 
 /// The fit and what follows from it, as `slipsearch identify --json`
@@ -70,29 +71,29 @@ impl<'a> IdentifySummary<'a> {
              deadbeat K = −A/B = {:.6} rad/(m/s): A + B K = {:.1e}, error invariant set {}\n",
             f.n,
             self.log,
-            f.a,
-            f.se[0],
-            f.b,
-            f.se[1],
-            f.c,
-            f.se[2],
+            Num(f.a),
+            Num(f.se[0]),
+            Num(f.b),
+            Num(f.se[1]),
+            Num(f.c),
+            Num(f.se[2]),
             f.sigma,
             f.delta_max,
             f.r_squared,
-            self.deadbeat.k,
+            Num(self.deadbeat.k),
             self.deadbeat.a_cl,
             bound(&self.deadbeat)
         );
         if let Some(g) = &self.gain {
             out += &format!(
                 "gain K = {} rad/(m/s): A + B K = {:.6}, error invariant set {}\n",
-                g.k,
-                g.a_cl,
+                Num(g.k),
+                Num(g.a_cl),
                 bound(g)
             );
         }
         if let (Some(v), Some(u)) = (self.vel, self.u_star) {
-            out += &format!("u* holding {v} m/s on the fit: {u:.6} rad\n");
+            out += &format!("u* holding {} m/s on the fit: {:.6} rad\n", Num(v), Num(u));
         }
         for w in &self.warnings {
             out += &format!("warning: {w}\n");
@@ -105,6 +106,6 @@ impl<'a> IdentifySummary<'a> {
 fn bound(c: &ClosedLoop) -> String {
     c.bound.map_or_else(
         || "unbounded (|A + B K| ≥ 1)".to_owned(),
-        |b| format!("|e| ≤ {b:.6} m/s"),
+        |b| format!("|e| ≤ {:.6} m/s", Num(b)),
     )
 }

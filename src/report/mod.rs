@@ -3,14 +3,14 @@
 //! run and its CSV ([`sim`]), the design analysis ([`design`]), the cost of
 //! transport ([`cot`]), the S2S identification ([`identify`]) and the
 //! thrust bounds ([`thrust_bounds`]); [`cell`] formats an optional number
-//! for the text tables, [`number`] any number a user gave (`1e300` as
-//! `1e300`).
+//! for the text tables, with [`crate::number`]'s rule for every printed
+//! number.
 
 pub mod cell;
 pub mod cot;
 pub mod design;
 pub mod identify;
-pub mod number;
+
 pub mod orbit;
 pub mod sim;
 pub mod table;

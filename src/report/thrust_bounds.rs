@@ -2,7 +2,7 @@
 //! thrust of an X quadrotor for one body moment, as a readable summary or as
 //! one JSON object.
 
-use super::number::Num;
+use crate::number::Num;
 use crate::rigid::airframe::{Airframe, Moment, ThrustBounds};
 use serde::Serialize;
 

@@ -77,9 +77,10 @@ pub fn check_run(
         return Err(ScenarioError::Invalid {
             field: ScenarioField::Height,
             why: format!(
-                "the start apex {:?} m is not above the touchdown height {z_td:?} m (ground {under:?} m \
+                "the start apex {:?} m is not above the touchdown height {} m (ground {under:?} m \
                  + l0 cos θn)",
-                scenario.start_height
+                scenario.start_height,
+                crate::number::Sig(z_td)
             ),
         });
     }

@@ -223,7 +223,10 @@ impl Scenario {
             if !(r.t.is_finite() && r.t >= 0.0 && r.v_x.is_finite() && r.v_y.is_finite()) {
                 return bad(
                     ScenarioField::Retarget,
-                    format!("{r:?}: time ≥ 0 and velocities finite"),
+                    format!(
+                        "{:?} m/s, {:?} m/s at {:?} s: time ≥ 0 and velocities finite",
+                        r.v_x, r.v_y, r.t
+                    ),
                 );
             }
         }

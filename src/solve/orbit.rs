@@ -389,7 +389,9 @@ fn newton<M: ApexMap + ?Sized>(
         });
     }
     let mut converged = stop == NewtonStop::Converged;
-    if let Some(imbalance) = map.energy_imbalance(&step) {
+    // Only a periodic step balances its energy: an iterate Newton did not
+    // converge is off by its residual, which is not the tolerance's fault.
+    if let Some(imbalance) = map.energy_imbalance(&step).filter(|_| converged) {
         let scale = step.thrust_work.abs().max(p.m * p.g * p.l0);
         let balanced = imbalance.abs() <= ENERGY_TOL * scale;
         if !balanced {

@@ -1005,7 +1005,8 @@ fn sim_runs_the_rigid_plant_and_reports_the_prediction_error() {
 }
 
 /// Issue 12 item 13: numbers a user gives at absurd magnitudes print in
-/// exponent form, not as hundreds of digits (`report::number::Num`).
+/// exponent form, not as hundreds of digits (`number::Num`), in
+/// thrust-bounds, cot and identify.
 #[test]
 fn huge_and_tiny_numbers_print_in_exponent_form() {
     let text = |args: &[&str]| String::from_utf8(slipsearch(args).stdout).unwrap();
@@ -1013,7 +1014,26 @@ fn huge_and_tiny_numbers_print_in_exponent_form() {
     assert!(tb.contains("arm 1e300 m"), "{tb}");
     let cot = text(&["cot", "--twr", "1e-300"]);
     assert!(cot.contains("1e-300"), "{cot}");
-    for out in [&tb, &cot] {
+    // identify: a log of xd' = 2 xd − 14 u + 0.01 (plus a wobble), with a
+    // gain and a velocity at absurd magnitudes.
+    let dir = Scratch::new("huge-numbers");
+    let log = dir.join("steps.csv");
+    let mut csv = String::from("xd_k,u_k,xd_next\n");
+    for i in 0..12 {
+        let (xd, u) = (0.5 + 0.05 * (i % 5) as f64, 0.03 + 0.004 * (i % 3) as f64);
+        let wobble = 1e-3 * ((i * 7 % 5) as f64 - 2.0);
+        csv += &format!("{xd},{u},{}\n", 2.0 * xd - 14.0 * u + 0.01 + wobble);
+    }
+    std::fs::write(&log, csv).unwrap();
+    let log = log.to_str().unwrap();
+    let id = text(&[
+        "identify", "--log", log, "--gain", "1e300", "--vel", "1e300",
+    ]);
+    assert!(id.contains("gain K = 1e300 rad/(m/s)"), "{id}");
+    assert!(id.contains("u* holding 1e300 m/s"), "{id}");
+    let tiny = text(&["identify", "--log", log, "--gain", "1e-300"]);
+    assert!(tiny.contains("gain K = 1e-300 rad/(m/s)"), "{tiny}");
+    for out in [&tb, &cot, &id, &tiny] {
         let longest = out
             .split(|c: char| !(c.is_ascii_digit() || c == '.'))
             .map(str::len)
@@ -1021,4 +1041,25 @@ fn huge_and_tiny_numbers_print_in_exponent_form() {
             .unwrap_or(0);
         assert!(longest < 20, "a {longest}-character number in:\n{out}");
     }
+}
+
+/// Issue 12 items 13 and 14: a derived number prints to its meaningful
+/// digits (`number::Sig`), and an orbit Newton did not converge is not
+/// blamed on the tolerance.
+#[test]
+fn derived_numbers_are_short_and_failures_blame_the_right_thing() {
+    // A 1e-9 kg hopper first lifts off at F_hi = m g = 9.81e-9 N (computed
+    // as 9.809999999999997e-9 before rounding).
+    let out = slipsearch(&["design", "thrust", "--height", "1.3", "--mass", "1e-9"]);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("F_hi ≈ 9.81e-9 N"), "{err}");
+    // 5 m/s at 1.1 m: Newton stalls (residual ~1e-2). The step of the best
+    // iterate is not periodic, so its energy does not balance; that is the
+    // residual's doing, and only the non-convergence is reported.
+    let out = slipsearch(&["orbit", "--height", "1.1", "--vel", "5"]);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("did not converge"), "{err}");
+    assert!(!err.contains("energy balance"), "{err}");
 }

@@ -35,6 +35,7 @@
 //! the thrust's work pays exactly for the damper and the spring energy lost.
 
 use super::oscillator::Oscillator;
+use crate::number::Sig;
 use crate::params::{short, Params};
 use crate::solve::brent::{brent, RootError};
 use crate::ErrorClass;
@@ -91,7 +92,8 @@ pub enum DesignError {
     /// without ever stopping: the stroke has no bottom.
     #[error(
         "the leg never stops compressing: with d = {d:?} N·s/m it is overdamped and the mass \
-         creeps to rest at z = {z_rest:?} m; lower the damping d"
+         creeps to rest at z = {} m; lower the damping d",
+        Sig(*z_rest)
     )]
     NoBottom {
         /// Damping (N·s/m).
@@ -101,8 +103,10 @@ pub enum DesignError {
     },
     /// The bottom of the stroke is at or below the foot.
     #[error(
-        "the mass reaches the ground: the stroke bottoms at z = {z_bottom:?} m (compression \
-         {compression:?} m ≥ l0); stiffen the leg k or lower the apex"
+        "the mass reaches the ground: the stroke bottoms at z = {} m (compression \
+         {} m ≥ l0); stiffen the leg k or lower the apex",
+        Sig(*z_bottom),
+        Sig(*compression)
     )]
     MassReachesGround {
         /// Height of the bottom (m).
@@ -113,8 +117,10 @@ pub enum DesignError {
     /// The leg force never falls to zero: the mass does not leave the
     /// ground.
     #[error(
-        "no liftoff with F_hi = {f_hi:?} N: the leg force never falls below {min_force:?} N, so \
-         the mass settles on the spring; raise F_hi"
+        "no liftoff with F_hi = {} N: the leg force never falls below {} N, so \
+         the mass settles on the spring; raise F_hi",
+        Sig(*f_hi),
+        Sig(*min_force)
     )]
     NoLiftoff {
         /// Ascending thrust (N).
@@ -125,8 +131,10 @@ pub enum DesignError {
     },
     /// With `F_hi ≥ m g` the ascent never stops: no apex.
     #[error(
-        "F_hi = {f_hi:?} N is not below the weight m g = {weight:?} N: the ascent never reaches \
-         an apex (the robot flies); give F_hi < m g"
+        "F_hi = {} N is not below the weight m g = {} N: the ascent never reaches \
+         an apex (the robot flies); give F_hi < m g",
+        Sig(*f_hi),
+        Sig(*weight)
     )]
     FliesAway {
         /// Ascending thrust (N).
@@ -135,7 +143,10 @@ pub enum DesignError {
         weight: f64,
     },
     /// No ascending thrust below the weight sustains the apex.
-    #[error("no thrust F_hi below the weight m g = {weight:?} N sustains a {h:?} m apex: {why}")]
+    #[error(
+        "no thrust F_hi below the weight m g = {} N sustains a {h:?} m apex: {why}",
+        Sig(*weight)
+    )]
     Unsustainable {
         /// Apex height (m).
         h: f64,
@@ -147,8 +158,10 @@ pub enum DesignError {
     /// The apex jumps past `h` where liftoff first becomes possible, so no
     /// `F_hi` gives `h' = h` exactly.
     #[error(
-        "no F_hi gives a periodic {h:?} m apex: the hop first lifts off at F_hi ≈ {f_hi:?} N, \
-         already with an apex of {apex:?} m (a heavily damped leg); lower d or the apex"
+        "no F_hi gives a periodic {h:?} m apex: the hop first lifts off at F_hi ≈ {} N, \
+         already with an apex of {} m (a heavily damped leg); lower d or the apex",
+        Sig(*f_hi),
+        Sig(*apex)
     )]
     NoPeriodicThrust {
         /// Apex height asked for (m).
@@ -311,9 +324,9 @@ impl VerticalHop {
             self.f_lo,
             self.f_lo >= 0.0 && self.f_lo < weight,
             &format!(
-                "the descending thrust must be in [0, m g) = [0, {:?}) N, or the mass \
+                "the descending thrust must be in [0, m g) = [0, {}) N, or the mass \
                  does not come down",
-                short(weight)
+                Sig(weight)
             ),
         )
     }
@@ -500,7 +513,11 @@ impl VerticalHop {
         let Some((a, b, fa, fb)) = bracket else {
             let why = match self.hop(h, lo) {
                 Err(e) => e.to_string(),
-                Ok(hop) => format!("at F_hi = {lo:?} N the apex is still only {:?} m", hop.apex),
+                Ok(hop) => format!(
+                    "at F_hi = {} N the apex is still only {} m",
+                    Sig(lo),
+                    Sig(hop.apex)
+                ),
             };
             return Err(DesignError::Unsustainable {
                 h,

@@ -6,6 +6,7 @@ use crate::stdout::{emit, print_json};
 use clap::Args;
 use slipsearch::controller::{Gains, Target};
 use slipsearch::io::Files;
+use slipsearch::number::Sig;
 use slipsearch::plot;
 use slipsearch::report;
 use slipsearch::report::sim::GainsSource;
@@ -225,8 +226,11 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
             let nodes = SpotNodes::for_scenario(&scenario, spatial);
             solved = SpotTable::solve(&p, on, &nodes.heights, &nodes.vels)?;
             for (h, v, why) in &solved.failures {
+                // The nodes are derived (a target less a ground level).
                 say!(
-                    "warning: no orbit of the {on} plant at h_d = {h:?} m, v_d = {v:?} m/s: {why}"
+                    "warning: no orbit of the {on} plant at h_d = {} m, v_d = {} m/s: {why}",
+                    Sig(*h),
+                    Sig(*v)
                 );
             }
             (solved.gains()?, GainsSource::Solved(on))
