@@ -22,6 +22,7 @@ mod controller;
 mod cot;
 mod design;
 mod errors;
+mod fuzz_corpus;
 mod gaintable;
 mod hardening;
 mod identify;
