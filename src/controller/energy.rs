@@ -88,6 +88,80 @@ impl EnergyShaping {
     }
 }
 
+/// The QP thrust and its partial derivatives at one state, for the
+/// variational equations (docs/model.md §7, exact S2S).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThrustPartials {
+    /// The clamped thrust `F_t` (N).
+    pub f: f64,
+    /// `∂F_t/∂z` (N/m), zero where the clamp holds the thrust at a bound.
+    pub dz: f64,
+    /// `∂F_t/∂zd` (N·s/m), zero where clamped.
+    pub dzd: f64,
+    /// `∂F_t/∂cos θ` (N), zero where clamped.
+    pub dcos: f64,
+}
+
+impl EnergyShaping {
+    /// The QP's minimiser before the clamp (N): where it crosses `F_min` or
+    /// `F_max` the thrust's slope jumps (a saturation switch).
+    #[inline]
+    pub fn unclamped_thrust(&self, z: f64, zd: f64, cos_theta: f64, f_ref: f64) -> f64 {
+        let c = self.constraint(z, zd, cos_theta);
+        let den = self.p + c.a * c.a;
+        if den > 0.0 {
+            (self.p * f_ref + c.a * c.b) / den
+        } else {
+            f_ref
+        }
+    }
+
+    /// [`EnergyShaping::thrust`] with its gradient, by hand:
+    ///
+    /// ```text
+    /// F = N/D,  N = p F_ref + a b,  D = p + a²
+    /// dF = ((b − 2 a F) da + a db) / D
+    /// a = 2 η zd c:          a_η = 2 zd c,          a_zd = 2 η c (direct),  a_c = 2 η zd
+    /// b = −γ η² + 2 F_min η zd: b_η = −2 γ η + 2 F_min zd,  b_zd = 2 F_min η (direct)
+    /// η_z = m g_e,  η_zd = m zd
+    /// ```
+    ///
+    /// Outside `(F_min, F_max)` the clamp holds the thrust and its gradient
+    /// is zero.
+    #[inline]
+    pub fn thrust_partials(&self, z: f64, zd: f64, cos_theta: f64, f_ref: f64) -> ThrustPartials {
+        let f_free = self.unclamped_thrust(z, zd, cos_theta, f_ref);
+        let f = self.thrust(z, zd, cos_theta, f_ref);
+        let c = self.constraint(z, zd, cos_theta);
+        let den = self.p + c.a * c.a;
+        if !(f_free > self.f_min && f_free < self.f_max && den > 0.0) {
+            return ThrustPartials {
+                f,
+                dz: 0.0,
+                dzd: 0.0,
+                dcos: 0.0,
+            };
+        }
+        let eta = self.energy(z, zd) - self.e_d;
+        let (eta_z, eta_zd) = (self.m * self.g_e, self.m * zd);
+        let a_eta = 2.0 * zd * cos_theta;
+        let b_eta = -2.0 * self.gamma * eta + 2.0 * self.f_min * zd;
+        let da_z = a_eta * eta_z;
+        let db_z = b_eta * eta_z;
+        let da_zd = a_eta * eta_zd + 2.0 * eta * cos_theta;
+        let db_zd = b_eta * eta_zd + 2.0 * self.f_min * eta;
+        let da_c = 2.0 * eta * zd;
+        let wa = (c.b - 2.0 * c.a * f_free) / den;
+        let wb = c.a / den;
+        ThrustPartials {
+            f,
+            dz: wa * da_z + wb * db_z,
+            dzd: wa * da_zd + wb * db_zd,
+            dcos: wa * da_c,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -143,5 +217,49 @@ mod tests {
         let de_dt = -s.f_min * zd + zd * c * f;
         let v_dot = 2.0 * eta * de_dt;
         assert!((v_dot + s.gamma * eta * eta).abs() < 1e-12 * (eta * eta));
+    }
+
+    /// The hand gradient against central differences (step 1e-7 of each
+    /// argument: truncation and rounding both below 1e-6 relative), at
+    /// states inside the clamp; zero where the thrust is clamped.
+    #[test]
+    fn thrust_partials_match_central_differences() {
+        let s = shaping();
+        let mut inside = 0;
+        for &(z, zd, c) in &[
+            (1.0, 0.4, 0.95),
+            (1.05, -0.8, 0.99),
+            (0.95, 0.3, 1.0),
+            (1.08, -0.2, 0.97),
+            (0.95, 1.0, 0.97),
+            (1.1, -0.2, 1.0),
+            (0.9, 1.2, 1.0),
+        ] {
+            let fp = s.thrust_partials(z, zd, c, s.f_min);
+            assert_eq!(fp.f, s.thrust(z, zd, c, s.f_min));
+            let h = 1e-7;
+            let d = |dz: f64, dzd: f64, dc: f64| {
+                (s.thrust(z + dz, zd + dzd, c + dc, s.f_min)
+                    - s.thrust(z - dz, zd - dzd, c - dc, s.f_min))
+                    / (2.0 * h)
+            };
+            let free = s.unclamped_thrust(z, zd, c, s.f_min);
+            if free > s.f_min + 1e-3 && free < s.f_max - 1e-3 {
+                inside += 1;
+                for (hand, fd) in [
+                    (fp.dz, d(h, 0.0, 0.0)),
+                    (fp.dzd, d(0.0, h, 0.0)),
+                    (fp.dcos, d(0.0, 0.0, h)),
+                ] {
+                    assert!(
+                        (hand - fd).abs() <= 1e-6 * fd.abs().max(1.0),
+                        "({z}, {zd}, {c}): {hand} vs {fd}"
+                    );
+                }
+            } else if free < s.f_min - 1e-3 || free > s.f_max + 1e-3 {
+                assert_eq!((fp.dz, fp.dzd, fp.dcos), (0.0, 0.0, 0.0));
+            }
+        }
+        assert!(inside >= 2, "only {inside} states inside the clamp");
     }
 }

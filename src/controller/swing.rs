@@ -308,6 +308,30 @@ impl LegSwing {
         (span * d1 * self.rate, span * d2 * self.rate * self.rate)
     }
 
+    /// The partial derivatives of the angle at a fixed time `t`,
+    /// `∂θ(t)/∂(from, to, t0, duration)`, for the variational equations
+    /// (docs/model.md §7):
+    ///
+    /// ```text
+    /// σ = (t − t0)/T,  θ = from + (to − from) B(σ)
+    /// ∂θ/∂from = 1 − B,  ∂θ/∂to = B
+    /// ∂θ/∂t0 = −(to − from) B'(σ)/T,  ∂θ/∂T = −(to − from) B'(σ) σ/T
+    /// ```
+    ///
+    /// `B'` is zero outside `(0, 1)`, where the angle holds.
+    pub fn angle_partials(&self, t: f64) -> [f64; 4] {
+        let sigma = (t - self.t0) * self.rate;
+        let b = self.bezier.eval(sigma);
+        let slope = (self.to - self.from) * self.bezier.slope(sigma) * self.rate;
+        [1.0 - b, b, -slope, -slope * sigma]
+    }
+
+    /// The time the polynomial reaches its end, `t0 + duration` (s), held
+    /// leg or not.
+    pub fn nominal_end(&self) -> f64 {
+        self.t0 + self.duration
+    }
+
     /// The time the swing ends (s), where the right-hand side is not smooth;
     /// `None` for a held leg.
     pub fn end(&self) -> Option<f64> {
@@ -431,5 +455,29 @@ mod tests {
     fn linear_is_identity() {
         let b = Bezier::new(&[0.0, 1.0]).unwrap();
         assert!((b.eval(0.3) - 0.3).abs() < 1e-16);
+    }
+
+    /// The hand partials of the angle against central differences of
+    /// swings built with each argument moved by ±1e-6 (error ~1e-11).
+    #[test]
+    fn angle_partials_match_central_differences() {
+        let b = Bezier::new(&[0.0, 0.3, 0.8, 1.0]).unwrap();
+        let args = [0.25, -0.1, 0.4, 0.3];
+        let swing = |a: [f64; 4]| LegSwing::new(a[0], a[1], a[2], a[3], b);
+        for t in [0.35, 0.45, 0.55, 0.69, 0.75] {
+            let hand = swing(args).angle_partials(t);
+            for (j, &dj) in hand.iter().enumerate() {
+                let h = 1e-6;
+                let (mut p, mut m) = (args, args);
+                p[j] += h;
+                m[j] -= h;
+                let fd = (swing(p).angle(t) - swing(m).angle(t)) / (2.0 * h);
+                assert!((dj - fd).abs() < 1e-8, "t = {t}, arg {j}: {dj} vs {fd}");
+            }
+        }
+        // Once held, only the end angle counts.
+        let held = swing(args).angle_partials(0.8);
+        assert!(held[0].abs() < 1e-15 && (held[1] - 1.0).abs() < 1e-15);
+        assert_eq!((held[2], held[3]), (0.0, 0.0));
     }
 }

@@ -66,6 +66,14 @@ pub enum MapError {
     /// A phase lasted longer than [`PHASE_TIMEOUT`].
     #[error("{phase} lasted longer than {PHASE_TIMEOUT} s")]
     PhaseTimeout { phase: Phase },
+    /// The QP thrust crossed its bounds more than
+    /// [`MAX_SWITCHES`](crate::model::sensitivity::MAX_SWITCHES) times in
+    /// one phase of the exact derivative's integration.
+    #[error(
+        "the thrust switched between its bounds more than {} times in {phase} (last at t = {t:?}          s): the exact Jacobian cannot stop at every switch; use --jacobian fd",
+        crate::model::sensitivity::MAX_SWITCHES
+    )]
+    SwitchChatter { phase: Phase, t: f64 },
     /// The integrator failed.
     #[error("integration failed in {phase}: {source}")]
     Integrate {
@@ -89,6 +97,7 @@ impl ErrorClass for MapError {
             | MapError::NoAscent { .. }
             | MapError::PhaseTimeout { .. }
             | MapError::Chatter { .. }
+            | MapError::SwitchChatter { .. }
             | MapError::Integrate { .. } => false,
         }
     }
@@ -304,6 +313,12 @@ impl PoincareMap {
     /// Clears the work counter.
     pub fn reset_work(&mut self) {
         self.work = 0;
+    }
+
+    /// Counts `rhs_evals` more evaluations (the exact derivative's
+    /// integration runs beside the map's own).
+    pub(crate) fn add_work(&mut self, rhs_evals: usize) {
+        self.work += rhs_evals;
     }
 
     /// One step from `apex` with touchdown command `u` (rad) towards the

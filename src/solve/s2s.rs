@@ -7,13 +7,46 @@
 //! deadbeat: u_k = u* + K (xd_k − v_d),  K = −A/B  (A + B K = 0)
 //! ```
 //!
-//! All derivatives are central differences at `(z*, v_d, u*)` with the steps
-//! of [`FdSteps`]; six map evaluations.
+//! By default ([`JacobianMethod::Fd`]) all derivatives are central
+//! differences at `(z*, v_d, u*)` with the steps of [`FdSteps`]; six map
+//! evaluations. [`JacobianMethod::Exact`] integrates the variational
+//! equations with the step instead and carries them across every event
+//! ([`crate::model::sensitivity`]): one integration, exact up to the
+//! integration tolerance, for the SLIP's map.
 
 use super::fd::FdSteps;
 use super::orbit::Orbit;
-use crate::model::map::{Apex, ApexMap, MapError};
-use serde::Serialize;
+use crate::model::map::{Apex, ApexMap, MapError, PoincareMap};
+use serde::{Deserialize, Serialize};
+
+/// How the S2S Jacobians are computed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JacobianMethod {
+    /// Central differences of the map (six evaluations), the method of the
+    /// paper.
+    #[default]
+    Fd,
+    /// The variational equations with saltation at every event (the SLIP
+    /// only).
+    Exact,
+}
+
+impl JacobianMethod {
+    /// The name in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            JacobianMethod::Fd => "fd",
+            JacobianMethod::Exact => "exact",
+        }
+    }
+}
+
+impl core::fmt::Display for JacobianMethod {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.name())
+    }
+}
 
 /// A complex number, for the eigenvalues of `J`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -44,6 +77,9 @@ pub struct S2s {
     pub j: [[f64; 2]; 2],
     /// Eigenvalues of `J`, the larger modulus first.
     pub eigenvalues: [Complex; 2],
+    /// How the derivatives were computed.
+    #[serde(rename = "jacobian")]
+    pub method: JacobianMethod,
 }
 
 impl S2s {
@@ -76,16 +112,36 @@ pub fn linearize<M: ApexMap + ?Sized>(
     let dz = central(next(z + fd.z, v, u)?, next(z - fd.z, v, u)?, fd.z);
     let dv = central(next(z, v + fd.v, u)?, next(z, v - fd.v, u)?, fd.v);
     let du = central(next(z, v, u + fd.u)?, next(z, v, u - fd.u)?, fd.u);
-    let j = [[dz[0], dv[0]], [dz[1], dv[1]]];
-    let (a, b) = (dv[1], du[1]);
-    Ok(S2s {
-        a,
-        b,
-        k: -a / b,
-        bz: du[0],
-        j,
-        eigenvalues: eigenvalues(j),
-    })
+    Ok(S2s::from_rows(
+        [dz[0], dv[0], du[0]],
+        [dz[1], dv[1], du[1]],
+        JacobianMethod::Fd,
+    ))
+}
+
+/// Linearises the SLIP's map at `orbit` exactly: the variational equations
+/// of one step ([`PoincareMap::step_sensitivity`]).
+pub fn linearize_exact(map: &mut PoincareMap, orbit: &Orbit) -> Result<S2s, MapError> {
+    let sens = map.step_sensitivity(orbit.apex(), orbit.u_star, orbit.request.h_d)?;
+    Ok(S2s::from_rows(sens.dz, sens.dxd, JacobianMethod::Exact))
+}
+
+impl S2s {
+    /// The linearisation from the rows `∂z'/∂(z, xd, u)` and
+    /// `∂xd'/∂(z, xd, u)`.
+    pub fn from_rows(dz: [f64; 3], dxd: [f64; 3], method: JacobianMethod) -> S2s {
+        let j = [[dz[0], dz[1]], [dxd[0], dxd[1]]];
+        let (a, b) = (dxd[1], dxd[2]);
+        S2s {
+            a,
+            b,
+            k: -a / b,
+            bz: dz[2],
+            j,
+            eigenvalues: eigenvalues(j),
+            method,
+        }
+    }
 }
 
 /// Eigenvalues of a 2×2 matrix, the larger modulus first.

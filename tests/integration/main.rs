@@ -26,6 +26,7 @@ mod gaintable;
 mod hardening;
 mod identify;
 mod integrator;
+mod jacobian;
 mod orbit;
 mod outputs;
 mod params;

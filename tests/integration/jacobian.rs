@@ -1,0 +1,254 @@
+//! The exact S2S Jacobians (docs/model.md §7, issue #13): against central
+//! differences over a grid of pogox orbits, against themselves at a tighter
+//! tolerance, against the conservative SLIP's energy invariant, and the
+//! touchdown's saltation against ballistic flight worked by hand.
+
+use crate::fixtures::solve_orbit;
+use slipsearch::analysis::canonical::{CanonicalSlip, ScanOptions};
+use slipsearch::controller::swing::Swing;
+use slipsearch::model::map::{Apex, PoincareMap};
+use slipsearch::params::Params;
+use slipsearch::solve::fd::FdSteps;
+use slipsearch::solve::orbit::{Orbit, OrbitRequest};
+use slipsearch::solve::s2s::{self, JacobianMethod, S2s};
+
+/// The issue's agreement of exact and FD gains: central differences at the
+/// default step 2e-4 are right to ~1e-6 relative in A and B (the FD step
+/// halving test), so 1e-5 holds with margin.
+const FD_GAIN_TOL: f64 = 1e-5;
+
+/// `∂z'/∂(z, xd, u)` are ≈ 1e-5 by design of the energy controller; their
+/// central differences sit on the map's noise in `z'` (~1e-9 m) over the
+/// step 2e-4: about 5e-6 absolute. Twice that, with margin.
+const FD_HEIGHT_ROW_TOL: f64 = 2e-5;
+
+/// Default tolerance against `rtol = 1e-12`: the issue's 1e-8 relative, for
+/// the entries of order one (A, B, K, ∂xd'/∂z); the `z'` row is of order
+/// 1e-5, so there 1e-8 is absolute (its own units).
+const TOL_INDEPENDENT: f64 = 1e-8;
+
+fn orbit(map: &mut PoincareMap, h_d: f64, v_d: f64) -> Orbit {
+    let o = solve_orbit(map, OrbitRequest { h_d, v_d }).expect("the orbit solves");
+    assert!(o.converged, "{h_d} m / {v_d} m/s");
+    o
+}
+
+fn tight() -> Params {
+    Params {
+        rtol: 1e-12,
+        atol: 1e-14,
+        ..Params::pogox()
+    }
+}
+
+/// The grid of pogox orbits the checks run on (m, m/s).
+const GRID: [(f64, f64); 8] = [
+    (1.05, -0.5),
+    (1.05, 0.3),
+    (1.1, 0.0),
+    (1.1, 0.5),
+    (1.1, 1.0),
+    (1.2, -0.8),
+    (1.2, 0.5),
+    (1.3, 1.2),
+];
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn exact_agrees_with_central_differences_over_a_grid() {
+    let mut map = PoincareMap::new(Params::pogox());
+    for (h, v) in GRID {
+        let o = orbit(&mut map, h, v);
+        let fd = s2s::linearize(&mut map, &o, FdSteps::default()).expect("fd");
+        let ex = s2s::linearize_exact(&mut map, &o).expect("exact");
+        assert_eq!(
+            (fd.method, ex.method),
+            (JacobianMethod::Fd, JacobianMethod::Exact)
+        );
+        for (name, e, f) in [("A", ex.a, fd.a), ("B", ex.b, fd.b), ("K", ex.k, fd.k)] {
+            assert!(rel(e, f) < FD_GAIN_TOL, "{h}/{v}: {name} {e} vs {f}");
+        }
+        // The z column: see the next test.
+        for (e, f) in [(ex.j[0][1], fd.j[0][1]), (ex.bz, fd.bz)] {
+            assert!(
+                (e - f).abs() < FD_HEIGHT_ROW_TOL,
+                "{h}/{v}: z' row {e} vs {f}"
+            );
+        }
+        // The exact next apex is the map's own to the tolerance.
+        let next = map.next_apex(o.apex(), o.u_star, h).expect("map");
+        let sens = map.step_sensitivity(o.apex(), o.u_star, h).expect("exact");
+        assert!((sens.next.z - next.z_next).abs() < 1e-8);
+        assert!((sens.next.xd - next.v_next).abs() < 1e-8);
+    }
+}
+
+/// `∂xd'/∂z` has a kink where the apex energy meets `E_d` (`z = h_d`: the
+/// QP thrust leaves `F_min` at once above it, stays there below it), and
+/// the orbits sit a fraction of a millimetre from it; the default FD step
+/// straddles it (13 % off at 1.05 m / −0.3 m/s). One-sided differences on
+/// the side away from `h_d` at `rtol = 1e-13`, steps 1e-5 and 5e-6
+/// Richardson-extrapolated (the plain one-sided truncation `½ h f''` with
+/// `|f''| ≈ 340` is 2e-3), agree with the exact derivative to 1e-5 in
+/// `∂xd'/∂z` and 1e-6 in `∂z'/∂z` (the `O(h²)` remainder and the rounding
+/// ~1e-12/5e-6 both below).
+#[test]
+fn exact_matches_one_sided_differences_at_the_energy_kink() {
+    let mut map = PoincareMap::new(Params::pogox());
+    let mut fine = PoincareMap::new(Params {
+        rtol: 1e-13,
+        atol: 1e-15,
+        ..Params::pogox()
+    });
+    for (h, v) in [(1.05, -0.3), (1.1, 0.5), (1.2, 1.0)] {
+        let o = orbit(&mut map, h, v);
+        let ex = s2s::linearize_exact(&mut map, &o).expect("exact");
+        let step = 1e-5 * (o.z_star - h).signum();
+        let mut next = |z: f64| {
+            let r = fine.next_apex(Apex { z, xd: v }, o.u_star, h).expect("map");
+            [r.z_next, r.v_next]
+        };
+        let (a, m, b) = (
+            next(o.z_star + step),
+            next(o.z_star + 0.5 * step),
+            next(o.z_star),
+        );
+        for (row, tol) in [(0, 1e-6), (1, 1e-5)] {
+            // Richardson: 2 D(h/2) − D(h) cancels the O(h) term.
+            let one_sided = 2.0 * (m[row] - b[row]) / (0.5 * step) - (a[row] - b[row]) / step;
+            assert!(
+                (ex.j[row][0] - one_sided).abs() < tol,
+                "{h}/{v} row {row}: {} vs {one_sided}",
+                ex.j[row][0]
+            );
+        }
+    }
+}
+
+#[test]
+fn exact_is_independent_of_the_tolerance() {
+    let mut map = PoincareMap::new(Params::pogox());
+    let mut tight = PoincareMap::new(tight());
+    for (h, v) in GRID {
+        let o = orbit(&mut map, h, v);
+        let a = s2s::linearize_exact(&mut map, &o).expect("exact");
+        let b = s2s::linearize_exact(&mut tight, &o).expect("exact, tight");
+        let flat = |s: &S2s| [s.a, s.b, s.k, s.j[1][0], s.j[0][0], s.j[0][1], s.bz];
+        for (i, (x, y)) in flat(&a).into_iter().zip(flat(&b)).enumerate() {
+            let scale = if i < 4 { y.abs() } else { 1.0 };
+            assert!(
+                (x - y).abs() <= TOL_INDEPENDENT * scale,
+                "{h}/{v} entry {i}: {x} vs {y}"
+            );
+        }
+    }
+}
+
+/// The canonical conservative SLIP (Seyfarth et al. 2003, α0 = 68°) at its
+/// stable fixed point: energy `E = m g z + ½ m xd²` is conserved from apex
+/// to apex, so `∇E J = ∇E` (eigenvalue 1, left eigenvector ∇E), and the
+/// other eigenvalue is the slope of the 1-D return map at fixed energy:
+/// `det J = λ₂`, `tr J = 1 + λ₂`.
+#[test]
+fn conservative_monodromy_has_a_unit_multiplier() {
+    let mut slip = CanonicalSlip::seyfarth_2003().expect("preset");
+    let alpha = 68f64.to_radians();
+    let scan = slip
+        .fixed_points(alpha, &ScanOptions::default())
+        .expect("scan");
+    let fp = *scan.stable().expect("a stable fixed point");
+    let p = *slip.params();
+    let mut map = PoincareMap::new(p);
+    let apex = Apex {
+        z: fp.y,
+        xd: fp.speed,
+    };
+    let sens = map
+        .step_sensitivity(apex, core::f64::consts::FRAC_PI_2 - alpha, fp.y)
+        .expect("exact");
+    let j = [[sens.dz[0], sens.dz[1]], [sens.dxd[0], sens.dxd[1]]];
+    let grad = [p.m * p.g, p.m * fp.speed];
+    for c in 0..2 {
+        let left = grad[0] * j[0][c] + grad[1] * j[1][c];
+        assert!(
+            rel(left, grad[c]) < 1e-8,
+            "column {c}: {left} vs {}",
+            grad[c]
+        );
+    }
+    let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+    let tr = j[0][0] + j[1][1];
+    assert!((tr - 1.0 - det).abs() < 1e-8, "tr {tr}, det {det}");
+    // The scan's slope is a Richardson-extrapolated central difference
+    // (and matches an independent RK4 integration to 1e-6,
+    // tests/integration/seyfarth.rs).
+    assert!(
+        (det - fp.slope).abs() < 1e-6,
+        "det {det} vs slope {}",
+        fp.slope
+    );
+}
+
+/// Ballistic flight with the leg held at `u` and no thrust
+/// (`F_min = F_max = 0`), damper on, worked by hand:
+///
+/// ```text
+/// t_td = sqrt(2 (z0 − l0 cos u)/g),  x = xd0 t,  z = z0 − ½ g t²,  zd = −g t
+/// ∂t_td/∂(z0, xd0, u) = (1, 0, l0 sin u)/(g t_td)
+/// d(x, z, xd, zd)_td/dp = [[xd0/(g t), t, xd0 l0 sin u/(g t)], [0, 0, −l0 sin u],
+///                          [0, 1, 0], [−1/t, 0, −l0 sin u/t]]
+/// x_f = x_td + l0 sin u,   Φ⁺ = d y_td/dp − f⁺ τ_p
+/// f⁺ = (xd0, −g t, −d ld e_x/m, −d ld e_z/m − g),  e = (−sin u, cos u),  ld = e · v
+/// ```
+#[test]
+fn touchdown_saltation_matches_ballistic_flight_by_hand() {
+    let p = Params {
+        swing: Swing::Hold,
+        f_min: 0.0,
+        f_max: 0.0,
+        ..Params::pogox()
+    };
+    let (z0, xd0, u) = (1.1, 0.7, 0.12);
+    let mut map = PoincareMap::new(p);
+    let td = map
+        .touchdown_sensitivity(Apex { z: z0, xd: xd0 }, u, 1.1)
+        .expect("descent");
+    let (g, l0) = (p.g, p.l0);
+    let (su, cu) = u.sin_cos();
+    let t = (2.0 * (z0 - l0 * cu) / g).sqrt();
+    let close = |a: f64, b: f64, what: &str| {
+        assert!(
+            (a - b).abs() < 1e-9 * b.abs().max(1.0),
+            "{what}: {a} vs {b}"
+        );
+    };
+    close(td.t, t, "t_td");
+    let tau = [1.0 / (g * t), 0.0, l0 * su / (g * t)];
+    let dy = [
+        [xd0 / (g * t), t, xd0 * l0 * su / (g * t)],
+        [0.0, 0.0, -l0 * su],
+        [0.0, 1.0, 0.0],
+        [-1.0 / t, 0.0, -l0 * su / t],
+    ];
+    let e = [-su, cu];
+    let ld = e[0] * xd0 + e[1] * (-g * t);
+    let f_plus = [
+        xd0,
+        -g * t,
+        -p.d * ld * e[0] / p.m,
+        -p.d * ld * e[1] / p.m - g,
+    ];
+    for j in 0..3 {
+        close(td.dt[j], tau[j], "τ");
+        for i in 0..4 {
+            close(td.dy[i][j], dy[i][j], "dy_td/dp");
+            close(td.phi_after[i][j], dy[i][j] - f_plus[i] * tau[j], "Φ⁺");
+        }
+        let foot_p = dy[0][j] + if j == 2 { l0 * cu } else { 0.0 };
+        close(td.foot_p[j], foot_p, "∂x_f/∂p");
+    }
+    close(td.foot, xd0 * t + l0 * su, "x_f");
+}
