@@ -70,7 +70,8 @@ pub enum MapError {
     /// [`MAX_SWITCHES`](crate::model::sensitivity::MAX_SWITCHES) times in
     /// one phase of the exact derivative's integration.
     #[error(
-        "the thrust switched between its bounds more than {} times in {phase} (last at t = {t:?}          s): the exact Jacobian cannot stop at every switch; use --jacobian fd",
+        "the thrust switched between its bounds more than {} times in {phase} (last at t = {t:?} \
+         s): the exact Jacobian cannot stop at every switch; use --jacobian fd",
         crate::model::sensitivity::MAX_SWITCHES
     )]
     SwitchChatter { phase: Phase, t: f64 },

@@ -5,7 +5,7 @@ use crate::model::map::{Apex, StepReport};
 use crate::params::Params;
 use crate::solve::orbit::{Orbit, OrbitWarning};
 use crate::solve::plant::PlantKind;
-use crate::solve::s2s::{Complex, S2s};
+use crate::solve::s2s::{Complex, JacobianMethod, S2s};
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -50,6 +50,9 @@ pub struct OrbitSummary {
     pub j: Option<[[f64; 2]; 2]>,
     /// Eigenvalues of `J` as `{re, im}`, the larger modulus first.
     pub eigenvalues: Option<[Complex; 2]>,
+    /// How A, B, K, Bz and J were computed: `"fd"` (central differences)
+    /// or `"exact"` (variational equations).
+    pub jacobian: JacobianMethod,
     /// The report of one step at the orbit (flattened: `t_descent`,
     /// `t_stance`, `t_ascent`, `theta_td`, `theta_lo`, `max_compression`,
     /// `stroke_ok`, `peak_thrust`, `thrust_impulse`, `step_length`,
@@ -66,12 +69,13 @@ pub struct OrbitSummary {
 }
 
 impl OrbitSummary {
-    /// Flattens an orbit of `plant`'s map, its linearisation and the work
-    /// it took.
+    /// Flattens an orbit of `plant`'s map, its linearisation by `method`
+    /// and the work it took.
     pub fn new(
         plant: PlantKind,
         orbit: &Orbit,
         s2s: Option<&S2s>,
+        method: JacobianMethod,
         rhs_evals: usize,
     ) -> OrbitSummary {
         OrbitSummary {
@@ -91,6 +95,7 @@ impl OrbitSummary {
             bz: s2s.map(|s| s.bz),
             j: s2s.map(|s| s.j),
             eigenvalues: s2s.map(|s| s.eigenvalues),
+            jacobian: method,
             step: orbit.step,
             solve_rhs_evals: rhs_evals,
             warnings: orbit.warnings.iter().map(|w| w.to_string()).collect(),
@@ -136,7 +141,13 @@ impl OrbitSummary {
             (Some(a), Some(b), Some(k), Some(bz), Some(j), Some(e)) => {
                 // Six significant digits: step halving moves A, B and K by
                 // less than 1e-6 relative (tests/integration/orbit.rs).
-                let _ = writeln!(s, "  S2S              A   = {}", sig(a, 6));
+                // The default method is not named (the summary of the
+                // paper's method reads as it always has).
+                let label = match self.jacobian {
+                    JacobianMethod::Fd => "S2S      ",
+                    JacobianMethod::Exact => "S2S exact",
+                };
+                let _ = writeln!(s, "  {label}        A   = {}", sig(a, 6));
                 let _ = writeln!(s, "                   B   = {} m/s/rad", sig(b, 6));
                 let _ = writeln!(s, "  deadbeat gain    K   = {} rad/(m/s)", sig(k, 6));
                 // ∂z'/∂(z, xd, u) are ≈ 0 by design of the energy controller;

@@ -28,6 +28,7 @@
 use super::fd::FdSteps;
 use super::newton;
 use super::newton::NewtonStop;
+use super::s2s::JacobianMethod;
 use crate::model::map::{Apex, ApexMap, MapError, StepReport};
 use crate::ErrorClass;
 use serde::Serialize;
@@ -47,6 +48,9 @@ pub struct SolverSettings {
     pub max_iter: usize,
     /// Finite-difference steps.
     pub fd: FdSteps,
+    /// How the S2S linearisation after the solve is computed (Newton
+    /// itself always uses central differences).
+    pub jacobian: JacobianMethod,
 }
 
 impl Default for SolverSettings {
@@ -55,6 +59,7 @@ impl Default for SolverSettings {
             tol: RESIDUAL_TOL,
             max_iter: 40,
             fd: FdSteps::default(),
+            jacobian: JacobianMethod::Fd,
         }
     }
 }

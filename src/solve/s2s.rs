@@ -16,7 +16,9 @@
 
 use super::fd::FdSteps;
 use super::orbit::Orbit;
+use super::plant::{PlantKind, PlantMap};
 use crate::model::map::{Apex, ApexMap, MapError, PoincareMap};
+use crate::ErrorClass;
 use serde::{Deserialize, Serialize};
 
 /// How the S2S Jacobians are computed.
@@ -124,6 +126,51 @@ pub fn linearize<M: ApexMap + ?Sized>(
 pub fn linearize_exact(map: &mut PoincareMap, orbit: &Orbit) -> Result<S2s, MapError> {
     let sens = map.step_sensitivity(orbit.apex(), orbit.u_star, orbit.request.h_d)?;
     Ok(S2s::from_rows(sens.dz, sens.dxd, JacobianMethod::Exact))
+}
+
+/// Why a linearisation by the chosen method failed.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum LinearizeError {
+    /// The exact Jacobian needs the SLIP's phases and events.
+    #[error(
+        "the exact Jacobian integrates the SLIP's variational equations; the {plant} plant has \
+         none: use --jacobian fd"
+    )]
+    NoExact { plant: PlantKind },
+    /// The map failed at the orbit or a neighbouring point.
+    #[error(transparent)]
+    Map(#[from] MapError),
+}
+
+/// Asking for the exact Jacobian of a plant without one is input; a map
+/// that fails is classed by its own error.
+impl ErrorClass for LinearizeError {
+    fn is_input(&self) -> bool {
+        match self {
+            LinearizeError::NoExact { .. } => true,
+            LinearizeError::Map(e) => e.is_input(),
+        }
+    }
+}
+
+/// Whether the exact Jacobian exists for `plant` (the SLIP only).
+pub fn has_exact(plant: PlantKind) -> bool {
+    plant == PlantKind::Slip
+}
+
+/// Linearises `map` at `orbit` by `method`: central differences of steps
+/// `fd`, or the exact derivative (the SLIP's map only).
+pub fn linearize_by(
+    map: &mut PlantMap,
+    orbit: &Orbit,
+    method: JacobianMethod,
+    fd: FdSteps,
+) -> Result<S2s, LinearizeError> {
+    match (method, map) {
+        (JacobianMethod::Fd, map) => Ok(linearize(map, orbit, fd)?),
+        (JacobianMethod::Exact, PlantMap::Slip(m)) => Ok(linearize_exact(m, orbit)?),
+        (JacobianMethod::Exact, map) => Err(LinearizeError::NoExact { plant: map.kind() }),
+    }
 }
 
 impl S2s {

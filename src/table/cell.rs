@@ -88,7 +88,7 @@ fn solve_cell(
     if let Some(w @ OrbitWarning::Spurious { .. }) = o.warnings.first() {
         return Err(w.to_string());
     }
-    let lin = s2s::linearize(map, &o, settings.fd)
+    let lin = s2s::linearize_by(map, &o, settings.jacobian, settings.fd)
         .map_err(|e| format!("S2S linearisation failed: {e}"))?;
     let data = CellData {
         z_star: o.z_star,

@@ -8,6 +8,7 @@ use slipsearch::params::Params;
 use slipsearch::params::StanceAttitude;
 use slipsearch::plot::Format;
 use slipsearch::solve::plant::PlantKind;
+use slipsearch::solve::s2s::{self, JacobianMethod};
 use slipsearch::table::batch::{journal_path, lock_path};
 use slipsearch::table::sidecar::sidecar_path;
 use std::path::{Path, PathBuf};
@@ -51,6 +52,42 @@ impl From<Plant> for PlantKind {
             Plant::Slip => PlantKind::Slip,
             Plant::Rigid => PlantKind::Rigid,
         }
+    }
+}
+
+/// The methods of `--jacobian`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum Jacobian {
+    /// Central differences of the map (six evaluations), the paper's method.
+    Fd,
+    /// The variational equations with saltation at every event, exact up
+    /// to the integration tolerance (the SLIP only).
+    Exact,
+}
+
+/// `--jacobian fd|exact`: how the S2S Jacobians are computed.
+#[derive(Args)]
+pub(crate) struct JacobianArg {
+    /// How A, B, K, Bz and J are computed: fd (central differences) or
+    /// exact (variational equations, the SLIP only).
+    #[arg(long = "jacobian", value_enum, default_value_t = Jacobian::Fd)]
+    jacobian: Jacobian,
+}
+
+impl JacobianArg {
+    /// The method chosen, refused for a plant without an exact Jacobian.
+    pub(crate) fn method(&self, plant: PlantKind) -> Result<JacobianMethod, Failure> {
+        let method = match self.jacobian {
+            Jacobian::Fd => JacobianMethod::Fd,
+            Jacobian::Exact => JacobianMethod::Exact,
+        };
+        if method == JacobianMethod::Exact && !s2s::has_exact(plant) {
+            return Err(Failure::Input(format!(
+                "--jacobian exact integrates the SLIP's variational equations; the {plant} plant \
+                 has no exact Jacobian: use --jacobian fd, or --plant slip"
+            )));
+        }
+        Ok(method)
     }
 }
 

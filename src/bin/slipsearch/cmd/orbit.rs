@@ -1,7 +1,7 @@
 //! `slipsearch orbit`: one periodic orbit with its S2S dynamics, of the
 //! SLIP's map or of the rigid plant's closed-loop map.
 
-use crate::cli::{finite, plot_format, ModelArgs, PlantArg};
+use crate::cli::{finite, plot_format, JacobianArg, ModelArgs, PlantArg};
 use crate::failure::Failure;
 use crate::stdout::{emit, print_json};
 use clap::Args;
@@ -33,6 +33,8 @@ pub(crate) struct OrbitArgs {
     #[command(flatten)]
     plant: PlantArg,
     #[command(flatten)]
+    jacobian: JacobianArg,
+    #[command(flatten)]
     model: ModelArgs,
 }
 
@@ -44,6 +46,7 @@ pub(crate) fn run(args: OrbitArgs) -> Result<ExitCode, Failure> {
         vel,
         plot: plot_path,
         plant,
+        jacobian,
         model,
     } = args;
     let mut files = Files::new();
@@ -54,6 +57,7 @@ pub(crate) fn run(args: OrbitArgs) -> Result<ExitCode, Failure> {
     files.check()?;
     let p = plant.params(&model.params)?;
     let plant = plant.kind();
+    let method = jacobian.method(plant)?;
     if let Some(path) = &plot_path {
         if plant != PlantKind::Slip {
             return Err(Failure::Input(format!(
@@ -81,11 +85,11 @@ pub(crate) fn run(args: OrbitArgs) -> Result<ExitCode, Failure> {
         Guess::NeutralPoint,
         &SolverSettings::default(),
     )?;
-    let lin = s2s::linearize(&mut map, &orbit, SolverSettings::default().fd);
+    let lin = s2s::linearize_by(&mut map, &orbit, method, SolverSettings::default().fd);
     if let Err(e) = &lin {
         say!("warning: S2S linearisation failed: {e}");
     }
-    let summary = OrbitSummary::new(plant, &orbit, lin.as_ref().ok(), map.work());
+    let summary = OrbitSummary::new(plant, &orbit, lin.as_ref().ok(), method, map.work());
     if model.json {
         print_json(&summary)?;
     } else {
