@@ -1,4 +1,5 @@
-//! Benchmarks: one map evaluation, one orbit with its S2S Jacobians, the
+//! Benchmarks: one map evaluation, one orbit with its S2S Jacobians (by
+//! central differences and exact), the linearisation alone by each method, the
 //! 21 × 31 gain table, one controller tick and ten seconds of closed loop,
 //! at the default (`pogox`) parameters and tolerances; and on the rigid
 //! plant's closed-loop map (docs/model.md §12) one map evaluation, one orbit
@@ -14,7 +15,7 @@ use slipsearch::params::Params;
 use slipsearch::sim::{self, Scenario};
 use slipsearch::solve::orbit::{self, Guess, SolverSettings};
 use slipsearch::solve::plant::{PlantKind, PlantMap};
-use slipsearch::solve::s2s;
+use slipsearch::solve::s2s::{self, JacobianMethod};
 use slipsearch::table::batch::{self, Job, Progress};
 use slipsearch::table::grid::Shard;
 use slipsearch::table::grid::{Axis, Grid};
@@ -78,10 +79,42 @@ fn main() {
     if run("orbit_s2s") {
         let mut map = PoincareMap::new(Params::pogox());
         let settings = SolverSettings::default();
-        bench("orbit_s2s (orbit + A, B, K, J)", 10, budget, || {
+        bench("orbit_s2s (orbit + FD S2S)", 10, budget, || {
             let o =
                 orbit::solve(&mut map, black_box(REQUEST), Guess::NeutralPoint, &settings).unwrap();
             black_box(s2s::linearize(&mut map, &o, settings.fd).unwrap());
+        });
+    }
+    if run("s2s_only") {
+        // The linearisation alone at the nominal orbit, by each method.
+        let mut map = PoincareMap::new(Params::pogox());
+        let settings = SolverSettings::default();
+        let o = orbit::solve(&mut map, REQUEST, Guess::NeutralPoint, &settings).unwrap();
+        map.reset_work();
+        s2s::linearize(&mut map, &o, settings.fd).unwrap();
+        let fd_evals = map.work();
+        map.reset_work();
+        s2s::linearize_exact(&mut map, &o).unwrap();
+        let exact_evals = map.work();
+        bench(&format!("s2s_fd ({fd_evals} rhs)"), 50, budget, || {
+            black_box(s2s::linearize(&mut map, black_box(&o), settings.fd).unwrap());
+        });
+        bench(
+            &format!("s2s_exact ({exact_evals} rhs)"),
+            50,
+            budget,
+            || {
+                black_box(s2s::linearize_exact(&mut map, black_box(&o)).unwrap());
+            },
+        );
+    }
+    if run("orbit_exact_s2s") {
+        let mut map = PoincareMap::new(Params::pogox());
+        let settings = SolverSettings::default();
+        bench("orbit_exact_s2s (orbit + exact S2S)", 10, budget, || {
+            let o =
+                orbit::solve(&mut map, black_box(REQUEST), Guess::NeutralPoint, &settings).unwrap();
+            black_box(s2s::linearize_exact(&mut map, &o).unwrap());
         });
     }
     if run("rigid_map_step") {
@@ -142,6 +175,7 @@ fn main() {
                     grid: &grid,
                     shard: Shard::WHOLE,
                     threads,
+                    jacobian: JacobianMethod::Fd,
                 };
                 let mut progress = Progress::start(&job, &out).unwrap();
                 assert!(batch::run(&job, &mut progress, None, |_| {}).unwrap());
@@ -174,6 +208,7 @@ fn main() {
                     grid: &grid,
                     shard: Shard::WHOLE,
                     threads: 2,
+                    jacobian: JacobianMethod::Fd,
                 };
                 let mut progress = Progress::start(&job, &out).unwrap();
                 assert!(batch::run(&job, &mut progress, None, |_| {}).unwrap());

@@ -130,10 +130,21 @@ impl EnergyShaping {
     /// is zero.
     #[inline]
     pub fn thrust_partials(&self, z: f64, zd: f64, cos_theta: f64, f_ref: f64) -> ThrustPartials {
-        let f_free = self.unclamped_thrust(z, zd, cos_theta, f_ref);
-        let f = self.thrust(z, zd, cos_theta, f_ref);
         let c = self.constraint(z, zd, cos_theta);
         let den = self.p + c.a * c.a;
+        let f_free = if den > 0.0 {
+            (self.p * f_ref + c.a * c.b) / den
+        } else {
+            f_ref
+        };
+        // The clamp of `thrust`, on the same minimiser.
+        let f = if f_free < self.f_min {
+            self.f_min
+        } else if f_free > self.f_max {
+            self.f_max
+        } else {
+            f_free
+        };
         if !(f_free > self.f_min && f_free < self.f_max && den > 0.0) {
             return ThrustPartials {
                 f,

@@ -38,6 +38,7 @@ use crate::params::Params;
 use crate::rigid::RigidParamError;
 use crate::solve::orbit::SolverSettings;
 use crate::solve::plant::{PlantKind, PlantMap};
+use crate::solve::s2s::JacobianMethod;
 use crate::table::cell::warning_kind;
 use crate::table::cell::{solve_rows, Cell, CellData};
 use crate::table::check::{check_line, RowCell};
@@ -169,6 +170,8 @@ pub struct Job<'a> {
     pub shard: Shard,
     /// Worker threads.
     pub threads: usize,
+    /// How the cells' S2S gains are computed.
+    pub jacobian: JacobianMethod,
 }
 
 /// One journal record: what a failed or flagged cell of row `row` needs
@@ -191,6 +194,9 @@ struct Manifest {
     params_toml: String,
     grid: serde_json::Value,
     shard: Shard,
+    /// Absent in the journals of versions before the exact Jacobian: FD.
+    #[serde(default)]
+    jacobian: JacobianMethod,
 }
 
 /// The files of a run in progress: `<out>.partial` (the CSV so far) and
@@ -360,6 +366,7 @@ impl Progress {
             ("grid", found.grid != expected.grid),
             ("shard", found.shard != expected.shard),
             ("version", found.version != expected.version),
+            ("Jacobian method", found.jacobian != expected.jacobian),
         ]
         .into_iter()
         .filter_map(|(what, differs)| differs.then_some(what))
@@ -631,6 +638,7 @@ impl Progress {
         let text = serde_json::to_string_pretty(&Sidecar::new(
             job.params,
             job.plant,
+            job.jacobian,
             job.grid,
             job.shard,
             &self.summary,
@@ -670,6 +678,7 @@ fn manifest(job: &Job<'_>) -> Manifest {
         params_toml: job.params.to_toml(),
         grid: serde_json::to_value(job.grid).unwrap_or(serde_json::Value::Null),
         shard: job.shard,
+        jacobian: job.jacobian,
     }
 }
 
@@ -842,7 +851,10 @@ pub fn run(
             threads: job.threads,
             message: e.to_string(),
         })?;
-    let settings = SolverSettings::default();
+    let settings = SolverSettings {
+        jacobian: job.jacobian,
+        ..SolverSettings::default()
+    };
     let vels = &job.grid.vels.values;
     let range = job.shard.rows(job.grid.heights.len());
     // Rows in chunks of a few per thread: memory stays flat in the number

@@ -88,6 +88,19 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<(), TableWriteError> {
                 shares[0].0.display()
             )));
         }
+        // A sidecar without a method (written before the exact Jacobian)
+        // is of FD gains.
+        let method = |m: &serde_json::Value| m.get("jacobian").cloned().unwrap_or("fd".into());
+        if method(meta) != method(&first) {
+            return Err(bad(format!(
+                "{} has gains by the {} Jacobian, {} by the {}: shares must come from one table \
+                 command",
+                path.display(),
+                method(meta),
+                shares[0].0.display(),
+                method(&first)
+            )));
+        }
         for key in [
             "generator",
             "version",

@@ -16,6 +16,7 @@
 use crate::params::Params;
 use crate::solve::orbit::{OrbitWarning, SolverSettings};
 use crate::solve::plant::PlantKind;
+use crate::solve::s2s::JacobianMethod;
 use crate::table::cell::CONTINUATION_STEP;
 use crate::table::columns;
 use crate::table::grid::{Grid, Shard};
@@ -70,6 +71,9 @@ pub struct Sidecar<'a> {
     /// `"rigid"`); a sidecar without it (written before plants) is the
     /// SLIP's.
     pub plant: PlantKind,
+    /// How the S2S gains were computed (`"fd"` or `"exact"`); a sidecar
+    /// without it (written before the exact Jacobian) is of FD gains.
+    pub jacobian: JacobianMethod,
     /// The parameters, as the TOML file `--params` reads.
     pub params_toml: String,
     /// The parameters, as an object.
@@ -175,6 +179,7 @@ impl<'a> Sidecar<'a> {
     pub fn new(
         params: &Params,
         plant: PlantKind,
+        jacobian: JacobianMethod,
         grid: &'a Grid,
         shard: Shard,
         summary: &'a TableSummary,
@@ -190,6 +195,7 @@ impl<'a> Sidecar<'a> {
             generator: "slipsearch",
             version: env!("CARGO_PKG_VERSION"),
             plant,
+            jacobian,
             params_toml,
             params: params_value,
             grid,
@@ -224,6 +230,9 @@ pub struct SidecarParams {
     /// SLIP's.
     #[serde(default)]
     pub plant: PlantKind,
+    /// How the gains were computed; a sidecar without it is of FD gains.
+    #[serde(default)]
+    pub jacobian: JacobianMethod,
 }
 
 impl SidecarParams {
@@ -365,8 +374,12 @@ mod tests {
         std::fs::write(&json, "{\"version\": \"0\", \"params_toml\": \"m = 1\\n\"}").unwrap();
         let found: SidecarParams = read_sidecar(&csv).unwrap();
         assert_eq!(found.params_toml, "m = 1\n");
-        // Written before plants: the SLIP's.
+        // Written before plants: the SLIP's; before the exact Jacobian: FD.
         assert_eq!(found.plant, PlantKind::Slip);
+        assert_eq!(found.jacobian, JacobianMethod::Fd);
+        std::fs::write(&json, "{\"jacobian\": \"exact\", \"params_toml\": \"\"}").unwrap();
+        let found: SidecarParams = read_sidecar(&csv).unwrap();
+        assert_eq!(found.jacobian, JacobianMethod::Exact);
         std::fs::write(&json, "{\"plant\": \"rigid\", \"params_toml\": \"\"}").unwrap();
         let found: SidecarParams = read_sidecar(&csv).unwrap();
         assert_eq!(found.plant, PlantKind::Rigid);
@@ -388,6 +401,7 @@ mod tests {
         let older = SidecarParams {
             params_toml: format!("# slipsearch parameters (MODEL.md §2), SI units\n{body}"),
             plant: PlantKind::Slip,
+            jacobian: JacobianMethod::Fd,
         };
         assert!(older.is_for(&p));
         let mut stiffer = p;
@@ -407,6 +421,7 @@ mod tests {
         let broken = SidecarParams {
             params_toml: "k = \"soft\"\n".into(),
             plant: PlantKind::Slip,
+            jacobian: JacobianMethod::Fd,
         };
         assert!(!broken.is_for(&p));
     }

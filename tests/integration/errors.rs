@@ -13,6 +13,7 @@ use slipsearch::rigid::airframe::{self, Airframe, Moment};
 use slipsearch::sim::{self, Ground, GroundStep, Noise, Push, Retarget, Scenario, ScenarioError};
 use slipsearch::solve::orbit::{OrbitError, OrbitRequest};
 use slipsearch::solve::plant::PlantKind;
+use slipsearch::solve::s2s::JacobianMethod;
 use slipsearch::table::batch::{Job, Progress, TableWriteError};
 use slipsearch::table::grid::Shard;
 use slipsearch::table::grid::{Axis, Grid, GridError};
@@ -165,6 +166,7 @@ fn a_table_that_cannot_be_opened_or_resumed_is_input() {
         grid: &grid,
         shard: Shard::WHOLE,
         threads: 1,
+        jacobian: JacobianMethod::Fd,
     };
     let unwritable = Path::new("/nonexistent-dir/g.csv");
     let e = Progress::start(&job, unwritable).err().unwrap();

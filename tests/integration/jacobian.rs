@@ -3,7 +3,8 @@
 //! tolerance, against the conservative SLIP's energy invariant, and the
 //! touchdown's saltation against ballistic flight worked by hand.
 
-use crate::fixtures::solve_orbit;
+use crate::fixtures::{command_line, solve_orbit};
+use crate::util::{read_csv, slipsearch, Scratch};
 use slipsearch::analysis::canonical::{CanonicalSlip, ScanOptions};
 use slipsearch::controller::swing::Swing;
 use slipsearch::model::map::{Apex, PoincareMap};
@@ -251,4 +252,95 @@ fn touchdown_saltation_matches_ballistic_flight_by_hand() {
         close(td.foot_p[j], foot_p, "∂x_f/∂p");
     }
     close(td.foot, xd0 * t + l0 * su, "x_f");
+}
+
+/// `orbit --jacobian exact`: the JSON names the method and its gains agree
+/// with the default FD run's to the 1e-5; the text names it on the
+/// S2S line (the FD text does not change); the rigid plant is refused.
+#[test]
+fn orbit_command_line() {
+    let run = |extra: &[&str]| slipsearch(&command_line("orbit", extra));
+    let json = |o: &std::process::Output| -> serde_json::Value {
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).expect("JSON")
+    };
+    let fd = json(&run(&["--json"]));
+    let ex = json(&run(&["--json", "--jacobian", "exact"]));
+    assert_eq!(
+        (fd["jacobian"].as_str(), ex["jacobian"].as_str()),
+        (Some("fd"), Some("exact"))
+    );
+    for key in ["A", "B", "K"] {
+        let (e, f) = (ex[key].as_f64().unwrap(), fd[key].as_f64().unwrap());
+        assert!(rel(e, f) < FD_GAIN_TOL, "{key}: {e} vs {f}");
+    }
+    let text = |o: std::process::Output| String::from_utf8(o.stdout).unwrap();
+    assert!(text(run(&["--jacobian", "exact"])).contains("\n  S2S exact        A   = 1.99404\n"));
+    assert!(text(run(&[])).contains("\n  S2S              A   = 1.99404\n"));
+    let o = run(&["--plant", "rigid", "--jacobian", "exact"]);
+    assert_eq!(o.status.code(), Some(2));
+    let why = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        why.contains("no exact Jacobian: use --jacobian fd"),
+        "{why}"
+    );
+    assert!(o.stdout.is_empty());
+}
+
+/// `table --jacobian exact`: the sidecar records the method, the gains
+/// agree with an FD table's to 1e-5, and an interrupted exact run cannot
+/// be resumed as an FD one.
+#[test]
+fn table_command_line() {
+    let dir = Scratch::new("jacobian-table");
+    let grid = [
+        "--heights",
+        "1.0:1.2:0.1",
+        "--vels",
+        "0:0.6:0.3",
+        "--threads",
+        "1",
+    ];
+    let run = |out: &std::path::Path, extra: &[&str]| {
+        let mut all = vec!["table", "--out", out.to_str().unwrap()];
+        all.extend_from_slice(&grid);
+        all.extend_from_slice(extra);
+        slipsearch(&all)
+    };
+    let (fd, ex) = (dir.join("fd.csv"), dir.join("exact.csv"));
+    assert!(run(&fd, &[]).status.success());
+    assert!(run(&ex, &["--jacobian", "exact"]).status.success());
+    let method = |csv: &std::path::Path| -> serde_json::Value {
+        let text = std::fs::read_to_string(csv.with_extension("json")).unwrap();
+        serde_json::from_str::<serde_json::Value>(&text).unwrap()["jacobian"].clone()
+    };
+    assert_eq!((method(&fd), method(&ex)), ("fd".into(), "exact".into()));
+    let (head, rows_fd) = read_csv(&fd);
+    let (_, rows_ex) = read_csv(&ex);
+    assert_eq!(rows_fd.len(), 9);
+    for name in ["A", "B", "K"] {
+        let c = head.iter().position(|h| h == name).unwrap();
+        for (a, b) in rows_ex.iter().zip(&rows_fd) {
+            let (e, f): (f64, f64) = (a[c].parse().unwrap(), b[c].parse().unwrap());
+            assert!(rel(e, f) < FD_GAIN_TOL, "{name}: {e} vs {f}");
+        }
+    }
+    let out = dir.join("t.csv");
+    assert_eq!(
+        run(&out, &["--jacobian", "exact", "--interrupt-after", "1"])
+            .status
+            .code(),
+        Some(1)
+    );
+    let o = run(&out, &["--resume"]);
+    assert_eq!(o.status.code(), Some(2));
+    let why = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        why.contains("differs from this one in its Jacobian method; start anew"),
+        "{why}"
+    );
+    assert!(run(&out, &["--resume", "--jacobian", "exact"])
+        .status
+        .success());
+    assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&ex).unwrap());
 }

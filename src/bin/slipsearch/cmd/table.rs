@@ -2,7 +2,7 @@
 //! a JSON sidecar, resumable and shardable, of the SLIP's map or of the
 //! rigid plant's closed-loop map.
 
-use crate::cli::{table_output, ParamArgs, PlantArg};
+use crate::cli::{table_output, JacobianArg, ParamArgs, PlantArg};
 use crate::failure::Failure;
 use crate::progress::ProgressBar;
 use clap::Args;
@@ -51,6 +51,8 @@ pub(crate) struct TableArgs {
     #[command(flatten)]
     plant: PlantArg,
     #[command(flatten)]
+    jacobian: JacobianArg,
+    #[command(flatten)]
     params: ParamArgs,
 }
 
@@ -67,6 +69,7 @@ pub(crate) fn run(args: TableArgs) -> Result<ExitCode, Failure> {
         resume,
         interrupt_after,
         plant,
+        jacobian,
         params: param_args,
     } = args;
     // Resuming reopens the partial files: they are outputs, not inputs.
@@ -75,6 +78,7 @@ pub(crate) fn run(args: TableArgs) -> Result<ExitCode, Failure> {
     table_output(&mut files, "--out", &out, true);
     files.check()?;
     let p = plant.params(&param_args)?;
+    let jacobian = jacobian.method(plant.kind())?;
     let grid = Grid::new(
         Axis::parse("--heights", &heights)?,
         Axis::parse("--vels", &vels)?,
@@ -114,6 +118,7 @@ pub(crate) fn run(args: TableArgs) -> Result<ExitCode, Failure> {
         grid: &grid,
         shard,
         threads,
+        jacobian,
     };
     // The files are created (or reopened) before any work, so an
     // unwritable place fails at once with nothing written.
