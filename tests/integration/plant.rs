@@ -24,7 +24,7 @@ use crate::util::{read_csv, slipsearch, Scratch};
 
 /// The keys of `orbit --json` before plants existed, in order; with
 /// plants, `plant` comes first.
-const ORBIT_KEYS: [&str; 38] = [
+const ORBIT_KEYS: [&str; 39] = [
     "h_d",
     "v_d",
     "converged",
@@ -40,6 +40,7 @@ const ORBIT_KEYS: [&str; 38] = [
     "Bz",
     "J",
     "eigenvalues",
+    "jacobian",
     "z_next",
     "v_next",
     "t_descent",

@@ -47,9 +47,35 @@ pub const MAX_SWITCHES: usize = 64;
 /// How many leading components of the augmented state enter the error
 /// norm: the mechanics and `Φ` (all of it). Measured at 1.1 m / 0.5 m/s,
 /// with the mechanics alone the default tolerance and `rtol = 1e-12` give
-/// `B` 3e-7 apart and `∂xd'/∂z` 1e-3 apart; with `Φ` in control 1e-11 and
-/// 1e-10 (docs/model.md §7).
+/// `B` 3e-7 apart and `∂xd'/∂z` 1e-3 apart; with `Φ` in control (at
+/// [`SEED`] 1) 1e-11 and 1e-10 (docs/model.md §7).
 pub const ERROR_COMPONENTS: usize = NV;
+
+/// The size the sensitivities are seeded with: `Φ(0) = SEED · ∂y0/∂p`
+/// (and the inputs' direct effects on the phase constants likewise). The
+/// variational equations and the saltations are linear in `Φ`, so the
+/// result is the derivative times `SEED`, divided out at the end; what the
+/// seed changes is the error control, whose test on `Φ` becomes
+/// `atol/SEED + rtol |Φ|` per step. Measured over the grid of
+/// tests/integration/jacobian.rs (default tolerance against
+/// `rtol = 1e-12`, worst entry) and at 1.1 m / 0.5 m/s (evaluations):
+///
+/// ```text
+/// SEED   evaluations   worst difference
+/// 1      4232          2.4e-9
+/// 0.1    3930          3.4e-9
+/// 0.01   3284          8.5e-9   (too close to the 1e-8 asked)
+/// 1e-3   2684          4.5e-8
+/// ```
+pub const SEED: f64 = 0.1;
+
+fn unseed_row(r: Row) -> Row {
+    r.map(|v| v / SEED)
+}
+
+fn unseed(m: Mat) -> Mat {
+    m.map(unseed_row)
+}
 
 /// The exact derivative of one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -199,16 +225,16 @@ impl Exact {
         let leg = LegSwing::descent(&p, apex.z, 0.0, u, 0.0);
         let sens = match p.swing {
             Swing::Hold => SwingSens {
-                from: [0.0, 0.0, 1.0],
-                to: [0.0, 0.0, 1.0],
+                from: [0.0, 0.0, SEED],
+                to: [0.0, 0.0, SEED],
                 ..SwingSens::default()
             },
             Swing::Bezier => {
                 let g_e = p.g_e();
                 let t_down = p.c_down * (2.0 * (apex.z - p.l0 * u.cos()) / g_e).sqrt();
-                let dt_dz = p.c_down * p.c_down / (g_e * t_down);
+                let dt_dz = SEED * p.c_down * p.c_down / (g_e * t_down);
                 SwingSens {
-                    to: [0.0, 0.0, 1.0],
+                    to: [0.0, 0.0, SEED],
                     duration: [dt_dz, 0.0, dt_dz * p.l0 * u.sin()],
                     ..SwingSens::default()
                 }
@@ -218,8 +244,8 @@ impl Exact {
         let mut y = State::<NV>::zeros();
         y[ix::Z] = apex.z;
         y[ix::XD] = apex.xd;
-        y[phi(ix::Z, 0)] = 1.0;
-        y[phi(ix::XD, 1)] = 1.0;
+        y[phi(ix::Z, 0)] = SEED;
+        y[phi(ix::XD, 1)] = SEED;
         let (t_td, mut y) = self.flight(&descent, 0.0, y)?;
 
         // g = z − l0 cos θ(t): g_t + g_y f = zd + l0 sin θ θ̇.
@@ -247,11 +273,11 @@ impl Exact {
         let td = TouchdownSensitivity {
             t: t_td,
             y: mech(&y),
-            dt: tau,
-            dy,
-            phi_after: read_phi(&y),
+            dt: unseed_row(tau),
+            dy: unseed(dy),
+            phi_after: unseed(read_phi(&y)),
             foot: foot[0],
-            foot_p,
+            foot_p: unseed_row(foot_p),
         };
         Ok((
             td,
@@ -366,8 +392,8 @@ impl Exact {
                 z: y[ix::Z],
                 xd: y[ix::XD],
             },
-            dz: dy[ix::Z],
-            dxd: dy[ix::XD],
+            dz: unseed_row(dy[ix::Z]),
+            dxd: unseed_row(dy[ix::XD]),
             rhs_evals: self.integrator.stats().rhs_evals,
         })
     }
