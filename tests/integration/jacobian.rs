@@ -344,3 +344,38 @@ fn table_command_line() {
         .success());
     assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&ex).unwrap());
 }
+
+/// The other swings: the leg held in flight (with thrust and damper, not
+/// conservative), and a linear Bézier swing `[0, 1]`, whose slope does not
+/// vanish at its ends (so the swing's start time and duration carry
+/// sensitivity into `θ̇` right up to the swing's end): exact and FD agree as
+/// on the default swing.
+#[test]
+fn other_swings_agree_with_central_differences() {
+    let linear = Params::resolve(None, &["bezier=[0.0, 1.0]".to_owned()]).expect("linear swing");
+    let held = Params {
+        swing: Swing::Hold,
+        ..Params::pogox()
+    };
+    for p in [held, linear] {
+        let mut map = PoincareMap::new(p);
+        for (h, v) in [(1.1, 0.5), (1.2, -0.4)] {
+            let o = orbit(&mut map, h, v);
+            let fd = s2s::linearize(&mut map, &o, FdSteps::default()).expect("fd");
+            let ex = s2s::linearize_exact(&mut map, &o).expect("exact");
+            for (name, e, f) in [("A", ex.a, fd.a), ("B", ex.b, fd.b), ("K", ex.k, fd.k)] {
+                assert!(
+                    rel(e, f) < FD_GAIN_TOL,
+                    "{:?} {h}/{v}: {name} {e} vs {f}",
+                    p.swing
+                );
+            }
+            for (e, f) in [(ex.j[0][1], fd.j[0][1]), (ex.bz, fd.bz)] {
+                assert!(
+                    (e - f).abs() < FD_HEIGHT_ROW_TOL,
+                    "{h}/{v}: z' row {e} vs {f}"
+                );
+            }
+        }
+    }
+}
