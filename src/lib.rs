@@ -16,9 +16,12 @@
 //!   dense output and directional events, fixed-size and allocation-free.
 //! * [`model`]: the phases (descent, stance, ascent) as systems with their
 //!   right-hand sides and guards, the apex-to-apex Poincaré map and its
-//!   per-step report, and one hop sampled for plots.
+//!   per-step report, the map's exact derivative by the variational
+//!   equations with saltation at every event ([`model::sensitivity`]), and
+//!   one hop sampled for plots.
 //! * [`solve`]: periodic orbits by Newton's method with a line search, the
-//!   step-to-step linearisation and the deadbeat gain, and Brent's bracketed
+//!   step-to-step linearisation (central differences, or exact for the
+//!   SLIP) and the deadbeat gain, and Brent's bracketed
 //!   root finder, on the map of either plant ([`solve::plant`]: the SLIP's,
 //!   or the rigid plant's closed-loop map).
 //! * [`table`]: the request grid, the gain table (of either plant) solved in
@@ -51,6 +54,9 @@
 //! // Open-loop unstable, made deadbeat by K = −A/B.
 //! assert!(lin.a > 1.0);
 //! assert!((lin.a + lin.b * lin.k).abs() < 1e-12);
+//! // The same gains from the variational equations.
+//! let exact = s2s::linearize_exact(&mut map, &orbit)?;
+//! assert!((exact.a - lin.a).abs() < 1e-5 * lin.a.abs());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
