@@ -343,6 +343,24 @@ fn table_command_line() {
         .status
         .success());
     assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&ex).unwrap());
+    // Shares by two methods do not merge.
+    let (s1, s2) = (dir.join("s1.csv"), dir.join("s2.csv"));
+    assert!(run(&s1, &["--shard", "1/2"]).status.success());
+    assert!(run(&s2, &["--shard", "2/2", "--jacobian", "exact"])
+        .status
+        .success());
+    let merged = dir.join("m.csv");
+    let o = slipsearch(&[
+        "merge",
+        s1.to_str().unwrap(),
+        s2.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let why = String::from_utf8_lossy(&o.stderr);
+    assert!(why.contains("has gains by the \"exact\" Jacobian"), "{why}");
+    assert!(!merged.exists());
 }
 
 /// The other swings: the leg held in flight (with thrust and damper, not
