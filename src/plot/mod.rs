@@ -14,7 +14,7 @@
 //! registered once as plotters' `sans-serif` family, so no font, font
 //! configuration or system library is needed at run time.
 //!
-//! The five figures, one file each:
+//! The six figures, one file each:
 //!
 //! * [`table`] — [`plot_table`]: `u*` (degrees), `K` (rad/(m/s)) and `A`
 //!   (-) over the `(v_d, h_d)` grid, each with a colour bar from the
@@ -35,6 +35,9 @@
 //!   the TWR against the apex height.
 //! * [`cot`] — [`plot_cot`]: the cost of transport of hopping and flying
 //!   against the TWR (paper Fig. 5 c), on a logarithmic axis.
+//! * [`branch`] — [`plot_branch`]: a continued branch over its parameter
+//!   (`u*`, `z*`, the largest multiplier), stable and unstable parts drawn
+//!   differently, events marked.
 //!
 //! Shared by them: [`render`] (the [`Format`], the embedded font, the
 //! SVG/PNG backends and the atomic write), `chart` (styles, axis ranges,
@@ -44,6 +47,7 @@
 //! samples, so in an SVG each becomes one `polyline` with exactly
 //! `samples.len()` points (the tests check this).
 
+pub mod branch;
 mod chart;
 pub mod cot;
 pub mod design;
@@ -53,6 +57,7 @@ pub mod render;
 pub mod sim;
 pub mod table;
 
+pub use branch::{plot_branch, BRANCH_SIZE};
 pub use chart::PATH_COLOR;
 pub use cot::{plot_cot, COT_SIZE, FLY_COLOR, HOP_COLOR};
 pub use design::{plot_design, DESIGN_SIZE};

@@ -6,6 +6,7 @@
 //! for the text tables, [`number`] any number a user gave (`1e300` as
 //! `1e300`).
 
+pub mod branch;
 pub mod cell;
 pub mod cot;
 pub mod design;

@@ -4,6 +4,7 @@
 //! finder ([`brent`]), on the map of the plant chosen ([`plant`]).
 
 pub mod brent;
+pub mod continuation;
 pub mod fd;
 pub mod newton;
 pub mod orbit;

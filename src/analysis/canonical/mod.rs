@@ -36,14 +36,17 @@
 //!
 //! Files: the model and its return map ([`slip`]), the fixed points at one
 //! angle of attack ([`fixed_points`]), the stable band of angles
-//! ([`band`]) and the errors ([`error`]).
+//! ([`band`]), the fixed point continued in the angle ([`branch`]) and the
+//! errors ([`error`]).
 
 pub mod band;
+pub mod branch;
 pub mod error;
 pub mod fixed_points;
 pub mod slip;
 
 pub use band::{BandEdge, BandOptions, EdgeKind, StableBand};
+pub use branch::CanonicalBranch;
 pub use error::CanonicalError;
 pub use fixed_points::{FixedPoint, FixedPointScan, ScanOptions};
 pub use slip::{CanonicalSlip, SlipConstants};

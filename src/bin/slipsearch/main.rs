@@ -31,6 +31,12 @@ enum Command {
     /// its step-to-step dynamics A, B and the deadbeat gain K, on the SLIP's
     /// map or the rigid plant's closed-loop map (--plant).
     Orbit(cmd::orbit::OrbitArgs),
+    /// Follow the periodic orbit as one parameter moves (pseudo-arclength
+    /// continuation), with its folds, saddle-nodes, period doublings, the
+    /// stroke limit, thrust saturation and the frozen gain's multiplier
+    /// located along the branch; --model seyfarth2003 for the canonical
+    /// SLIP in the angle of attack.
+    Continue(cmd::branch::ContinueArgs),
     /// Draw heatmaps of u*, K and A over a gain table (.svg or .png).
     Plot(cmd::plot::PlotArgs),
     /// Evaluate the apex-to-apex Poincaré map once (the SLIP's, or the rigid
@@ -77,6 +83,7 @@ fn main() -> ExitCode {
     };
     failure::exit_code(match cli.command {
         Command::Orbit(args) => cmd::orbit::run(args),
+        Command::Continue(args) => cmd::branch::run(args),
         Command::Plot(args) => cmd::plot::run(args),
         Command::Map(args) => cmd::map::run(args),
         Command::Table(args) => cmd::table::run(args),

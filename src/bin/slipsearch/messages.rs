@@ -4,6 +4,7 @@
 //! goes behind. The one table from quantity to option is here (the grid
 //! axes are named by their options where they are parsed).
 
+use slipsearch::analysis::canonical::CanonicalError;
 use slipsearch::analysis::cot::{CotError, CotField};
 use slipsearch::analysis::design::DesignError;
 use slipsearch::analysis::identify::IdentifyError;
@@ -15,6 +16,7 @@ use slipsearch::plot::PlotError;
 use slipsearch::rigid::airframe::BoundsError;
 use slipsearch::rigid::RigidParamError;
 use slipsearch::sim::{ScenarioError, ScenarioField};
+use slipsearch::solve::continuation::{ContinuationError, ParamKeyError};
 use slipsearch::solve::orbit::OrbitError;
 use slipsearch::table::batch::TableWriteError;
 use slipsearch::table::grid::GridError;
@@ -36,7 +38,10 @@ pub(crate) trait Message: std::fmt::Display {
     }
 }
 
+impl Message for CanonicalError {}
 impl Message for ConfigError {}
+impl Message for ContinuationError {}
+impl Message for ParamKeyError {}
 impl Message for GainsError {}
 impl Message for MapError {}
 impl Message for PathError {}

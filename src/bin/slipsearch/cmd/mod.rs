@@ -1,5 +1,6 @@
 //! One module per command, each with its options and its `run`.
 
+pub mod branch;
 pub mod cot;
 pub mod design;
 pub mod export;

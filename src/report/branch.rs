@@ -1,0 +1,169 @@
+//! What `slipsearch continue` prints: the points of a branch, its events
+//! and why it stopped, as text, JSON and CSV rows.
+
+use crate::solve::continuation::tracker::short;
+use crate::solve::continuation::{Continuation, Event, PointInfo, Stop};
+use serde::Serialize;
+use std::fmt::Write;
+
+/// One point as the JSON and the CSV give it.
+#[derive(Clone, Debug, Serialize)]
+pub struct BranchPoint {
+    /// The parameter `λ`.
+    pub param: f64,
+    /// The solution.
+    #[serde(flatten)]
+    pub info: PointInfo,
+}
+
+/// A branch as `slipsearch continue --json` prints it.
+#[derive(Clone, Debug, Serialize)]
+pub struct BranchSummary {
+    /// The model: `"slip"` or `"seyfarth2003"`.
+    pub model: &'static str,
+    /// The parameter continued in.
+    pub param_name: &'static str,
+    /// The points, in order along the branch.
+    pub points: Vec<BranchPoint>,
+    /// The events, in order, the last the end.
+    pub events: Vec<Event>,
+    /// Why the branch ended.
+    pub stop: Stop,
+    /// The same, as a sentence.
+    pub stop_text: String,
+}
+
+impl BranchSummary {
+    /// The summary of `branch` of `model` in `param_name`.
+    pub fn new(model: &'static str, param_name: &'static str, branch: &Continuation) -> Self {
+        BranchSummary {
+            model,
+            param_name,
+            points: branch
+                .points
+                .iter()
+                .map(|p| BranchPoint {
+                    param: p.lambda(),
+                    info: p.info.clone(),
+                })
+                .collect(),
+            events: branch.events.clone(),
+            stop: branch.stop.clone(),
+            stop_text: branch.stop.to_string(),
+        }
+    }
+
+    /// The CSV header.
+    pub fn csv_header(&self) -> Vec<String> {
+        let mut h = vec![self.param_name.to_owned()];
+        for c in [
+            "z_star",
+            "u_star",
+            "A",
+            "B",
+            "K",
+            "mu1_re",
+            "mu1_im",
+            "mu2_re",
+            "mu2_im",
+            "stable",
+            "max_compression",
+            "saturated_descent",
+            "saturated_ascent",
+            "frozen_multiplier",
+        ] {
+            h.push(c.to_owned());
+        }
+        h
+    }
+
+    /// The CSV rows, one a point (empty fields where a quantity does not
+    /// apply).
+    pub fn csv_rows(&self) -> Vec<Vec<String>> {
+        use crate::io::csv::{num, opt};
+        self.points
+            .iter()
+            .map(|p| {
+                let i = &p.info;
+                let mu = |k: usize| i.eigenvalues.get(k);
+                vec![
+                    num(p.param),
+                    num(i.z_star),
+                    num(i.u_star),
+                    opt(i.a),
+                    opt(i.b),
+                    opt(i.k),
+                    opt(mu(0).map(|c| c.re)),
+                    opt(mu(0).map(|c| c.im)),
+                    opt(mu(1).map(|c| c.re)),
+                    opt(mu(1).map(|c| c.im)),
+                    i.stable.to_string(),
+                    opt(i.max_compression),
+                    opt(i.saturated.map(|s| s[0])),
+                    opt(i.saturated.map(|s| s[1])),
+                    opt(i.frozen_multiplier),
+                ]
+            })
+            .collect()
+    }
+
+    /// The readable summary: the table of points, the events, the stop.
+    pub fn text(&self) -> String {
+        let mut s = String::new();
+        let model = if self.model == "seyfarth2003" {
+            "the canonical SLIP (Seyfarth, Geyer & Herr 2003)"
+        } else {
+            "the SLIP's periodic orbit"
+        };
+        let _ = writeln!(
+            s,
+            "branch of {model} in {}: {} points",
+            self.param_name,
+            self.points.len()
+        );
+        let _ = writeln!(
+            s,
+            "{:>14} {:>10} {:>10} {:>9} {:>9} {:>9}  stable",
+            self.param_name, "z* m", "u* rad", "A", "K", "|mu|max"
+        );
+        let cell = |x: Option<f64>| x.map_or_else(|| "-".to_owned(), |v| format!("{v:.4}"));
+        for p in &self.points {
+            let i = &p.info;
+            let mu = i
+                .eigenvalues
+                .iter()
+                .map(|c| c.re.hypot(c.im))
+                .fold(0.0, f64::max);
+            let _ = writeln!(
+                s,
+                "{:>14} {:>10.6} {:>10.6} {:>9} {:>9} {:>9.4}  {}",
+                short(p.param),
+                i.z_star,
+                i.u_star,
+                cell(i.a),
+                cell(i.k),
+                mu,
+                if i.stable { "yes" } else { "no" }
+            );
+        }
+        let _ = writeln!(s, "events:");
+        for e in &self.events {
+            let located = if e.located {
+                String::new()
+            } else {
+                format!(" (bracket {:.1e} only)", e.bracket)
+            };
+            let _ = writeln!(
+                s,
+                "  {:<22} at {} = {}: z* = {:.6} m, u* = {:.6} rad{located}",
+                e.kind.name(),
+                self.param_name,
+                short(e.param),
+                e.point.z_star,
+                e.point.u_star
+            );
+        }
+        let _ = writeln!(s, "stop: {}", self.stop_text);
+        s
+    }
+}
