@@ -18,6 +18,7 @@ mod util;
 
 mod alloc;
 mod cli;
+mod continuation;
 mod controller;
 mod cot;
 mod design;
