@@ -219,9 +219,7 @@ fn events_are_located_where_their_tests_vanish() {
                 // One sample in 10 µs of a ~1.2 s ascent: 1e-5 resolution.
                 assert!((frac - 0.99).abs() < 1e-4, "{frac} {e:?} {}", ascent.len());
             }
-            // The frozen gain's events on the branch near h_d (the solve
-            // from there returns the same orbit).
-            EventKind::FrozenGain if e.point.z_star > 1.09 => {
+            EventKind::FrozenGain => {
                 let o = orbit::solve(
                     &mut m,
                     req,
@@ -233,6 +231,7 @@ fn events_are_located_where_their_tests_vanish() {
                 )
                 .unwrap();
                 let lin = s2s::linearize(&mut m, &o, SolverSettings::default().fd).unwrap();
+                assert!((o.z_star - e.point.z_star).abs() < 1e-8, "the same orbit");
                 let mu = lin.a + lin.b * lin0.k;
                 assert!((mu.abs() - 1.0).abs() < 1e-6, "{mu}");
                 frozen_checked += 1;
