@@ -273,7 +273,7 @@ fn follow<B: Branch>(
     let mut count = 0usize;
     Ok(continue_branch(branch, x0, from, to, settings, |p| {
         count += 1;
-        if count % 100 == 0 {
+        if count.is_multiple_of(100) {
             say!("… {count} points, at {}", short(p.lambda()));
         }
     })?)
