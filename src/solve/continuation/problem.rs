@@ -116,7 +116,9 @@ pub trait Branch {
 }
 
 /// `[∂F/∂x | ∂F/∂λ]` by central differences with the steps of
-/// [`Branch::fd_steps`] (`2 (N + 1)` evaluations of `F`).
+/// [`Branch::fd_steps`] (`2 (N + 1)` evaluations of `F`); in `λ`, where
+/// `F` fails on one side (a parameter's bound closer than a step), the
+/// second-order one-sided difference on the other side.
 pub fn central_jacobian<P: Branch + ?Sized>(
     p: &mut P,
     x: &[f64],
@@ -134,7 +136,22 @@ pub fn central_jacobian<P: Branch + ?Sized>(
             fx[i][j] = (rp[i] - rm[i]) / (2.0 * hx[j]);
         }
     }
-    let (rp, rm) = (p.residual(x, lambda + hl)?, p.residual(x, lambda - hl)?);
-    let fl = (0..n).map(|i| (rp[i] - rm[i]) / (2.0 * hl)).collect();
+    // Central in λ; where one side fails (a parameter bound within a step,
+    // e.g. d = 0), the second-order one-sided difference on the other.
+    let fl = match (p.residual(x, lambda + hl), p.residual(x, lambda - hl)) {
+        (Ok(rp), Ok(rm)) => (0..n).map(|i| (rp[i] - rm[i]) / (2.0 * hl)).collect(),
+        (plus, minus) => {
+            let side = if plus.is_ok() { 1.0 } else { -1.0 };
+            let r1 = match (plus, minus) {
+                (Ok(r), _) | (_, Ok(r)) => r,
+                (Err(e), Err(_)) => return Err(e),
+            };
+            let r0 = p.residual(x, lambda)?;
+            let r2 = p.residual(x, lambda + 2.0 * side * hl)?;
+            (0..n)
+                .map(|i| side * (-3.0 * r0[i] + 4.0 * r1[i] - r2[i]) / (2.0 * hl))
+                .collect()
+        }
+    };
     Ok(Jacobian { fx, fl })
 }

@@ -144,13 +144,11 @@ pub enum Stop {
 }
 
 impl Stop {
-    /// Whether the branch covered what was asked (the end, a return past
-    /// the start, or the point limit).
+    /// Whether the branch ended for a reason of its own (the end, a return
+    /// past the start, the point limit, or the orbit ceasing to exist), not
+    /// because Newton failed with the smallest step.
     pub fn completed(&self) -> bool {
-        matches!(
-            self,
-            Stop::ReachedEnd { .. } | Stop::TurnedBack { .. } | Stop::MaxPoints { .. }
-        )
+        !matches!(self, Stop::StepTooSmall { .. })
     }
 
     /// The parameter where the branch ended.
@@ -170,6 +168,16 @@ impl Stop {
 pub fn short(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
+    }
+    if !(1e-4..1e9).contains(&x.abs()) {
+        let s = format!("{x:.9e}");
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        let m = if m.contains('.') {
+            m.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            m
+        };
+        return format!("{m}e{e}");
     }
     let decimals = (9 - x.abs().log10().floor() as i32).clamp(0, 17) as usize;
     let s = format!("{x:.decimals$}");
@@ -316,8 +324,29 @@ pub fn continue_branch<P: Branch>(
                 points: points.len(),
             };
         }
-        let candidate = step(problem, &geo, prev, ds, settings);
+        // A step whose prediction leaves the range lands on its end
+        // directly, so that no point is solved outside it.
+        let predicted = prev.lambda() + ds * prev.tangent[n];
+        let mut landed = None;
+        let candidate = if (predicted - to) * dir > 0.0 || (predicted - from) * dir < 0.0 {
+            let past_end = (predicted - to) * dir > 0.0;
+            landed = Some(past_end);
+            let at = if past_end { to } else { from };
+            let pred = Point {
+                y: prev
+                    .y
+                    .iter()
+                    .zip(&prev.tangent)
+                    .map(|(y, t)| y + ds * t)
+                    .collect(),
+                ..prev.clone()
+            };
+            land(problem, &geo, prev, &pred, at, settings)
+        } else {
+            step(problem, &geo, prev, ds, settings)
+        };
         let (next, boundary) = match candidate {
+            Ok(next) if landed.is_some() => (next, landed),
             Ok(next) => {
                 let l = next.lambda();
                 let past_end = (l - to) * dir > 0.0;

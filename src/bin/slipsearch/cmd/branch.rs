@@ -14,7 +14,7 @@ use slipsearch::report::branch::BranchSummary;
 use slipsearch::solve::continuation::orbit_branch::OrbitBranch;
 use slipsearch::solve::continuation::tracker::short;
 use slipsearch::solve::continuation::{
-    continue_branch, Branch, Continuation, ContinuationParam, Settings,
+    continue_branch, Branch, Continuation, ContinuationParam, Settings, Stop,
 };
 use slipsearch::solve::orbit::{self, Guess, OrbitRequest, SolverSettings};
 use std::path::PathBuf;
@@ -81,8 +81,10 @@ pub(crate) struct ContinueArgs {
 }
 
 /// Runs the command: 0 when the branch reached the end, returned past the
-/// start after a fold or hit --max-points; 1 when it stopped early (the
-/// points found are still printed).
+/// start after a fold, hit --max-points or lost the orbit (the map fails
+/// beyond the last point: the orbit ceases to exist there); 1 when Newton
+/// failed with the smallest step (the converged points found are still
+/// printed).
 pub(crate) fn run(args: ContinueArgs) -> Result<ExitCode, Failure> {
     let mut files = Files::new();
     args.model_args.params.inputs(&mut files);
@@ -149,6 +151,9 @@ pub(crate) fn run(args: ContinueArgs) -> Result<ExitCode, Failure> {
         say!("wrote {}", path.display());
     }
     if branch.stop.completed() {
+        if matches!(branch.stop, Stop::OrbitLost { .. }) {
+            say!("note: the branch ended before --to: {}", branch.stop);
+        }
         Ok(ExitCode::SUCCESS)
     } else {
         say!("error: the branch stopped early: {}", branch.stop);
