@@ -1,6 +1,7 @@
 //! A branch over its parameter: `u*`, `z*` and the largest multiplier
 //! `|μ|max`, stable parts drawn thick in blue, unstable parts thin in red,
-//! each event marked with a labelled diamond.
+//! each event marked with a labelled diamond; for the SLIP's orbit also the
+//! closed-loop multiplier `|A + B K₀|` of the first point's gain, frozen.
 
 use super::chart::{axes, padded, swatch, FAMILY, LABEL_PX};
 use super::error::{check_finite, PlotError};
@@ -17,6 +18,8 @@ pub const BRANCH_SIZE: (u32, u32) = (900, 1000);
 pub const STABLE_COLOR: RGBColor = RGBColor(0x1F, 0x77, 0xB4);
 /// The unstable part (`#D62728`).
 pub const UNSTABLE_COLOR: RGBColor = RGBColor(0xD6, 0x27, 0x28);
+/// The frozen gain's multiplier `|A + B K₀|` (`#9467BD`).
+const FROZEN_COLOR: RGBColor = RGBColor(0x94, 0x67, 0xBD);
 /// The event markers (`#2CA02C`).
 const EVENT_COLOR: RGBColor = RGBColor(0x2C, 0xA0, 0x2C);
 
@@ -73,10 +76,16 @@ fn markers(b: &BranchSummary, value: Value) -> Vec<((f64, f64), String)> {
     let mut out: Vec<((f64, f64), String)> = Vec::new();
     for e in b.events.iter().filter(|e| e.kind != EventKind::End) {
         let at = (e.param, value(&e.point));
-        let span = (b.points[0].param - b.points[b.points.len() - 1].param).abs();
+        let (lo, hi) = b
+            .points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                (l.min(p.param), h.max(p.param))
+            });
+        let span = hi - lo;
         match out
             .iter_mut()
-            .find(|(p, _)| (p.0 - at.0).abs() <= 1e-6 * span.max(1e-300))
+            .find(|(p, _)| (p.0 - at.0).abs() <= 5e-3 * span.max(1e-300))
         {
             Some((_, label)) => {
                 label.push_str(", ");
@@ -120,6 +129,11 @@ impl Figure for BranchFigure<'_> {
             let mut ys: Vec<f64> = b.points.iter().map(|p| value(&p.info)).collect();
             if k == 2 {
                 ys.push(1.0);
+                ys.extend(
+                    b.points
+                        .iter()
+                        .filter_map(|p| p.info.frozen_multiplier.map(f64::abs)),
+                );
             }
             let yr = padded(ys, 0.08);
             let mut chart = axes(
@@ -183,7 +197,20 @@ impl Figure for BranchFigure<'_> {
                         .legend(swatch(colour.stroke_width(width)));
                 }
             }
-            for (at, label) in markers(b, value) {
+            let frozen: Vec<(f64, f64)> = b
+                .points
+                .iter()
+                .filter_map(|p| p.info.frozen_multiplier.map(|m| (p.param, m.abs())))
+                .collect();
+            if k == 2 && !frozen.is_empty() {
+                chart
+                    .draw_series(LineSeries::new(frozen, FROZEN_COLOR.stroke_width(2)))?
+                    .label("|A + B K₀|, first gain frozen")
+                    .legend(swatch(FROZEN_COLOR.stroke_width(2)));
+            }
+            for (j, (at, label)) in markers(b, value).into_iter().enumerate() {
+                // Neighbouring labels staggered in height.
+                let dy = [-16, 2, 20][j % 3];
                 chart.draw_series(std::iter::once(
                     EmptyElement::at(at)
                         + Polygon::new(
@@ -192,7 +219,7 @@ impl Figure for BranchFigure<'_> {
                         )
                         + Text::new(
                             label,
-                            (8, -14),
+                            (8, dy),
                             TextStyle::from((FAMILY, LABEL_PX).into_font()).color(&EVENT_COLOR),
                         ),
                 ))?;

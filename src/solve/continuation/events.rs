@@ -193,7 +193,8 @@ fn locate<P: Branch>(
         .unwrap_or(n);
     // The tolerance in λ, expressed in c's units through the scales.
     let tol = event_tol(s, a.lambda());
-    let xtol = tol * geo.scales[c] / geo.scales[n];
+    // Half of it: Brent closes its bracket to xtol + 4ε|c|.
+    let xtol = 0.5 * tol * geo.scales[c] / geo.scales[n];
     let (c0, c1) = (a.y[c], b.y[c]);
     let (g0, g1) = (g(a).unwrap_or(f64::NAN), g(b).unwrap_or(f64::NAN));
     let mut trials: Vec<(f64, f64, Point)> = Vec::new();
