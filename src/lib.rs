@@ -20,7 +20,9 @@
 //! * [`solve`]: periodic orbits by Newton's method with a line search, the
 //!   step-to-step linearisation and the deadbeat gain, and Brent's bracketed
 //!   root finder, on the map of either plant ([`solve::plant`]: the SLIP's,
-//!   or the rigid plant's closed-loop map).
+//!   or the rigid plant's closed-loop map); branches of orbits followed in
+//!   one parameter with their folds, saddle-nodes, period doublings and
+//!   other events ([`solve::continuation`]).
 //! * [`table`]: the request grid, the gain table (of either plant) solved in
 //!   parallel with resume, sidecar and merge, the validated CSV with the allocation-free
 //!   bilinear look-up of `(u*, K, A, B)`, tables solved on the spot for a

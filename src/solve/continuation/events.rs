@@ -231,9 +231,10 @@ fn locate<P: Branch>(
                 None if root == c0 => (a.info.clone(), a.lambda()),
                 None => (b.info.clone(), b.lambda()),
             };
+            // An exact zero is its own bracket.
             let other = ends
                 .iter()
-                .filter(|e| e.1 * value < 0.0 || (value == 0.0 && e.0 != root))
+                .filter(|e| e.1 * value < 0.0)
                 .min_by(|x, y| (x.0 - root).abs().total_cmp(&(y.0 - root).abs()));
             let bracket = other.map_or(0.0, |o| (o.2 - lambda).abs());
             Event {

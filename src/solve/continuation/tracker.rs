@@ -630,3 +630,81 @@ fn land<P: Branch>(
     let (y, iterations) = solve_fixed(p, &guess, n, at, s)?;
     finish(p, geo, y, &prev.tangent, iterations)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve::continuation::problem::Test;
+
+    /// The unit circle `x² + λ² − 1 = 0`, with `x − 0.5` as a test
+    /// function: folds at `λ = ±1` (x = 0), the test's zero at
+    /// `λ = √0.75`.
+    struct Circle;
+
+    impl Branch for Circle {
+        type Error = String;
+        fn dim(&self) -> usize {
+            1
+        }
+        fn residual(&mut self, x: &[f64], l: f64) -> Result<Vec<f64>, String> {
+            Ok(vec![x[0] * x[0] + l * l - 1.0])
+        }
+        fn scales(&self) -> Vec<f64> {
+            vec![1.0]
+        }
+        fn fd_steps(&self, _x: &[f64], _l: f64) -> (Vec<f64>, f64) {
+            (vec![1e-5], 1e-5)
+        }
+        fn inspect(&mut self, x: &[f64], _l: f64) -> Result<PointInfo, String> {
+            let mut tests = [None; 6];
+            tests[Test::SaddleNode.index()] = Some(x[0] - 0.5);
+            Ok(PointInfo {
+                z_star: x[0],
+                u_star: 0.0,
+                a: None,
+                b: None,
+                k: None,
+                eigenvalues: Vec::new(),
+                stable: true,
+                max_compression: None,
+                saturated: None,
+                frozen_multiplier: None,
+                tests,
+            })
+        }
+    }
+
+    /// From (x, λ) = (1, 0) towards λ = 2 the branch turns at the fold
+    /// λ = 1 and returns to λ = 0 at x = −1; the fold and the test's zero
+    /// are where the circle puts them. (Central differences of a quadratic
+    /// are exact, so the only errors are Newton's and the bracket's.)
+    #[test]
+    fn the_unit_circle_folds_where_it_must() {
+        let c = continue_branch(&mut Circle, &[0.9], 0.0, 2.0, &Settings::default(), |_| {})
+            .expect("branch");
+        let fold: Vec<&Event> = c
+            .events
+            .iter()
+            .filter(|e| e.kind == EventKind::Fold)
+            .collect();
+        assert_eq!(fold.len(), 1);
+        assert!((fold[0].param - 1.0).abs() < 1e-10, "{}", fold[0].param);
+        assert!(fold[0].point.z_star.abs() < 1e-5);
+        let sn: Vec<&Event> = c
+            .events
+            .iter()
+            .filter(|e| e.kind == EventKind::SaddleNode)
+            .collect();
+        // x falls from 1 through 0.5 once, at λ = √0.75.
+        assert_eq!(sn.len(), 1, "{:?}", c.events);
+        assert!(
+            (sn[0].param - 0.75f64.sqrt()).abs() < 1e-10,
+            "{}",
+            sn[0].param
+        );
+        assert!(sn[0].located && sn[0].test.abs() < 1e-9, "{:?}", sn[0]);
+        assert!(matches!(c.stop, Stop::TurnedBack { param, .. } if param == 0.0));
+        let last = &c.points[c.points.len() - 1];
+        assert!((last.y[0] + 1.0).abs() < 1e-10 && last.y[1] == 0.0);
+    }
+}
