@@ -117,6 +117,29 @@ fn a_full_stderr_keeps_every_exit_code_and_never_panics() {
         ),
         (&["thrust-bounds", "--arm", "nan"], 2),
         (&["design", "--height", "0.1"], 2),
+        (
+            &[
+                "continue", "--param", "k", "--from", "nan", "--to", "1", "--height", "1.1",
+                "--vel", "0.5",
+            ],
+            2,
+        ),
+        (
+            &[
+                "continue",
+                "--model",
+                "seyfarth2003",
+                "--param",
+                "attack_deg",
+                "--from",
+                "68",
+                "--to",
+                "60",
+                "--out",
+                "b.csv",
+            ],
+            0,
+        ),
         // A usage error clap reports itself.
         (&["orbit", "--no-such-flag"], 2),
         (&["no-such-command"], 2),
