@@ -36,8 +36,13 @@ const SLOPE_68: f64 = -0.161_307_6;
 const CROSS_TOL: f64 = 1e-6;
 
 fn canonical(from: f64, to: f64) -> Continuation {
+    canonical_scaled(from, to, 1.0)
+}
+
+/// The branch with the difference steps scaled by `factor`.
+fn canonical_scaled(from: f64, to: f64, factor: f64) -> Continuation {
     let slip = CanonicalSlip::seyfarth_2003().expect("preset");
-    let mut b = CanonicalBranch::new(slip);
+    let mut b = CanonicalBranch::new(slip).with_steps_scaled(factor);
     let y0 = b.start(from).expect("scan").expect("a fixed point");
     continue_branch(&mut b, &[y0], from, to, &Settings::default(), |_| {}).expect("branch")
 }
@@ -105,6 +110,27 @@ fn canonical_events_agree_with_the_band_scan() {
     // height; going down, the branch returns to 68° on the other side.
     assert!(matches!(up.stop, Stop::OrbitLost { .. }), "{}", up.stop);
     assert!(matches!(down.stop, Stop::TurnedBack { param, .. } if param == 68.0));
+}
+
+/// Halving the difference steps moves the canonical events by less than
+/// 1e-5° (measured: 1.4e-6° for the period doubling, whose slope is
+/// taken just above the touchdown height, where the map bends sharply;
+/// the rounding part of the Richardson slope, ~3 rtol y / h, doubles):
+/// the events are good to five decimals of a degree, far inside the
+/// band scan's 1e-4°.
+#[test]
+fn halving_the_difference_steps_leaves_the_canonical_events() {
+    for (from, to, kind) in [
+        (68.0, 60.0, EventKind::Fold),
+        (68.0, 60.0, EventKind::SaddleNode),
+        (68.0, 72.0, EventKind::PeriodDoubling),
+    ] {
+        let a = events(&canonical_scaled(from, to, 1.0), kind);
+        let b = events(&canonical_scaled(from, to, 0.5), kind);
+        assert_eq!(a.len(), 1);
+        assert_eq!(b.len(), 1);
+        assert!((a[0] - b[0]).abs() < 1e-5, "{kind:?}: {} vs {}", a[0], b[0]);
+    }
 }
 
 /// After the fold the branch is the unstable fixed point (P' > 1), each

@@ -25,6 +25,8 @@ pub struct CanonicalBranch {
     slip: CanonicalSlip,
     /// Step in `y` (m).
     hy: f64,
+    /// Step in the attack angle (deg).
+    ha: f64,
 }
 
 /// Step in the attack angle (deg).
@@ -35,7 +37,19 @@ impl CanonicalBranch {
     pub fn new(slip: CanonicalSlip) -> CanonicalBranch {
         let c = *slip.constants();
         let hy = slip.params().rtol.cbrt() * c.l0;
-        CanonicalBranch { slip, hy }
+        CanonicalBranch {
+            slip,
+            hy,
+            ha: H_ALPHA_DEG,
+        }
+    }
+
+    /// The same branch with both difference steps scaled by `factor`
+    /// (> 0), to check that they do not move the results.
+    pub fn with_steps_scaled(mut self, factor: f64) -> CanonicalBranch {
+        self.hy *= factor;
+        self.ha *= factor;
+        self
     }
 
     /// The fixed point to start from at `alpha_deg` (deg from the
@@ -86,13 +100,14 @@ impl Branch for CanonicalBranch {
     }
 
     fn fd_steps(&self, _x: &[f64], _lambda: f64) -> (Vec<f64>, f64) {
-        (vec![self.hy], H_ALPHA_DEG)
+        (vec![self.hy], self.ha)
     }
 
     fn jacobian(&mut self, x: &[f64], lambda: f64) -> Result<Jacobian, Self::Error> {
         let y = x[0];
         let fy = self.slope(y, lambda)? - 1.0;
-        let fl = Self::richardson(|da| self.map(y, lambda + da), H_ALPHA_DEG)?;
+        let h = self.ha;
+        let fl = Self::richardson(|da| self.map(y, lambda + da), h)?;
         Ok(Jacobian {
             fx: vec![vec![fy]],
             fl: vec![fl],
