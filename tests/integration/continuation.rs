@@ -110,6 +110,24 @@ fn canonical_events_agree_with_the_band_scan() {
     // height; going down, the branch returns to 68° on the other side.
     assert!(matches!(up.stop, Stop::OrbitLost { .. }), "{}", up.stop);
     assert!(matches!(down.stop, Stop::TurnedBack { param, .. } if param == 68.0));
+    // Asked to, the branch ends at the fold, with the same location.
+    let out = slipsearch(&[
+        "continue",
+        "--model",
+        "seyfarth2003",
+        "--param",
+        "attack_deg",
+        "--from",
+        "68",
+        "--to",
+        "60",
+        "--stop-at-fold",
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["stop"]["reason"], "fold");
+    assert!((v["stop"]["param"].as_f64().unwrap() - fold[0]).abs() < 1e-12);
 }
 
 /// Halving the difference steps moves the canonical events by less than

@@ -14,7 +14,8 @@
 //!
 //! The branch stops when it reaches `to` (its last point solved at
 //! `λ = to` exactly), when it turns back at a fold and returns past `from`,
-//! at the most points allowed, or when the step falls below its minimum
+//! at its first fold if asked to ([`Settings::stop_at_fold`]), at the most
+//! points allowed, or when the step falls below its minimum
 //! (the orbit lost: `F` cannot be evaluated there; or the step too small:
 //! Newton does not converge). Events between consecutive points are
 //! located by [`super::events`].
@@ -44,6 +45,8 @@ pub struct Settings {
     /// Width in `λ` to which events are bracketed, relative to `|λ|` when
     /// that is above 1.
     pub event_tol: f64,
+    /// End the branch at its first fold instead of turning round it.
+    pub stop_at_fold: bool,
 }
 
 impl Default for Settings {
@@ -56,6 +59,7 @@ impl Default for Settings {
             tol: 1e-10,
             max_iter: 12,
             event_tol: 1e-10,
+            stop_at_fold: false,
         }
     }
 }
@@ -116,6 +120,12 @@ pub enum Stop {
         /// `from`, where it ended.
         param: f64,
     },
+    /// The branch reached a fold and was asked to stop there
+    /// ([`Settings::stop_at_fold`]).
+    Fold {
+        /// Where the fold is.
+        param: f64,
+    },
     /// The most points allowed were computed.
     MaxPoints {
         /// The last point's parameter.
@@ -156,6 +166,7 @@ impl Stop {
         match *self {
             Stop::ReachedEnd { param }
             | Stop::TurnedBack { param, .. }
+            | Stop::Fold { param }
             | Stop::MaxPoints { param, .. }
             | Stop::StepTooSmall { param, .. }
             | Stop::OrbitLost { param, .. } => param,
@@ -203,6 +214,11 @@ impl core::fmt::Display for Stop {
                 ),
                 None => write!(f, "turned back and returned to the start {}", short(*param)),
             },
+            Stop::Fold { param } => write!(
+                f,
+                "stopped at the fold at {} (the branch turns back there)",
+                short(*param)
+            ),
             Stop::MaxPoints { param, points } => write!(
                 f,
                 "stopped after {points} points (the most allowed) at {}",
@@ -388,7 +404,18 @@ pub fn continue_branch<P: Branch>(
             ds = (ds * 0.6).max(settings.ds_min);
         }
         let prev = &points[points.len() - 1];
-        events.extend(events::between(problem, &geo, prev, &next, settings));
+        let found = events::between(problem, &geo, prev, &next, settings);
+        let fold = found
+            .iter()
+            .find(|e| e.kind == EventKind::Fold)
+            .map(|e| e.param);
+        events.extend(found);
+        if let (true, Some(param)) = (settings.stop_at_fold, fold) {
+            // The point past the fold is kept: the branch is drawn to it.
+            progress(&next);
+            points.push(next);
+            break Stop::Fold { param };
+        }
         progress(&next);
         let param = next.lambda();
         points.push(next);

@@ -76,12 +76,16 @@ pub(crate) struct ContinueArgs {
     /// Most points on the branch.
     #[arg(long = "max-points", default_value_t = Settings::default().max_points)]
     max_points: usize,
+    /// End the branch at its first fold instead of following it round.
+    #[arg(long = "stop-at-fold")]
+    stop_at_fold: bool,
     #[command(flatten)]
     model_args: ModelArgs,
 }
 
 /// Runs the command: 0 when the branch reached the end, returned past the
-/// start after a fold, hit --max-points or lost the orbit (the map fails
+/// start after a fold, stopped at a fold (--stop-at-fold), hit
+/// --max-points or lost the orbit (the map fails
 /// beyond the last point: the orbit ceases to exist there); 1 when Newton
 /// failed with the smallest step (the converged points found are still
 /// printed).
@@ -122,6 +126,7 @@ pub(crate) fn run(args: ContinueArgs) -> Result<ExitCode, Failure> {
         ds_max: args.ds_max,
         ds_min: Settings::default().ds_min.min(ds),
         max_points: args.max_points,
+        stop_at_fold: args.stop_at_fold,
         ..Settings::default()
     };
     let canonical = args.model == Model::Seyfarth2003;
