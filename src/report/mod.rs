@@ -6,6 +6,7 @@
 //! for the text tables, with [`crate::number`]'s rule for every printed
 //! number.
 
+pub mod branch;
 pub mod cell;
 pub mod cot;
 pub mod design;
