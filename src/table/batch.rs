@@ -32,18 +32,16 @@ use crate::table::grid::Shard;
 use crate::table::sidecar::sidecar_path;
 
 use crate::io::atomic::{AtomicFile, WriteError, WriteStage};
-use crate::io::input::{self, InputKind};
 use crate::io::lock::{LockError, OutputLock};
 use crate::params::Params;
 use crate::rigid::RigidParamError;
 use crate::solve::orbit::SolverSettings;
 use crate::solve::plant::{PlantKind, PlantMap};
 use crate::solve::s2s::JacobianMethod;
-use crate::table::cell::warning_kind;
 use crate::table::cell::{solve_rows, Cell, CellData};
-use crate::table::check::{check_line, RowCell};
 use crate::table::columns::{cell_line, header};
 use crate::table::grid::Grid;
+use crate::table::resume::Resumed;
 use crate::table::sidecar::{FailedCell, Fingerprinter, Flagged, Sidecar, TableSummary};
 use crate::ErrorClass;
 use serde::Serialize;
@@ -178,90 +176,46 @@ pub struct Job<'a> {
 /// in the sidecar, kept beside the partial CSV so an interrupted run can
 /// be resumed.
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
-struct Record {
-    row: usize,
-    failed: Option<FailedCell>,
-    flagged: Option<Flagged>,
+pub(super) struct Record {
+    pub(super) row: usize,
+    pub(super) failed: Option<FailedCell>,
+    pub(super) flagged: Option<Flagged>,
 }
 
 /// The journal's first line: what the partial table is of.
 #[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
-struct Manifest {
-    version: String,
+pub(super) struct Manifest {
+    pub(super) version: String,
     /// Absent in the journals of versions before plants: the SLIP.
     #[serde(default)]
-    plant: PlantKind,
-    params_toml: String,
-    grid: serde_json::Value,
-    shard: Shard,
+    pub(super) plant: PlantKind,
+    pub(super) params_toml: String,
+    pub(super) grid: serde_json::Value,
+    pub(super) shard: Shard,
     /// Absent in the journals of versions before the exact Jacobian: FD.
     #[serde(default)]
-    jacobian: JacobianMethod,
+    pub(super) jacobian: JacobianMethod,
 }
 
 /// The files of a run in progress: `<out>.partial` (the CSV so far) and
 /// `<out>.journal` (the manifest, then one record per failed or flagged
 /// cell), both flushed after every chunk of rows.
 pub struct Progress {
-    csv: AtomicFile,
+    pub(super) csv: AtomicFile,
     /// The sidecar's partial file, created up front so that an unwritable
     /// place fails before any work.
-    sidecar: Option<AtomicFile>,
-    journal: BufWriter<File>,
-    journal_path: PathBuf,
+    pub(super) sidecar: Option<AtomicFile>,
+    pub(super) journal: BufWriter<File>,
+    pub(super) journal_path: PathBuf,
     /// Height rows done (absolute indices `< next_row` within the shard).
-    next_row: usize,
-    summary: TableSummary,
+    pub(super) next_row: usize,
+    pub(super) summary: TableSummary,
     /// The fingerprint of the CSV written so far, for the sidecar.
-    fingerprint: Fingerprinter,
+    pub(super) fingerprint: Fingerprinter,
     /// What [`Progress::resume`] found.
-    resumed: Option<Resumed>,
+    pub(super) resumed: Option<Resumed>,
     /// Held until the run ends (declared last: dropped after the files).
-    _lock: OutputLock,
-}
-
-/// What [`Progress::resume`] found of the interrupted run.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Resumed {
-    /// Nothing valid to resume: the run started anew, for this reason.
-    Anew {
-        /// Why, as a clause (`there is no journal …`).
-        why: String,
-    },
-    /// The first `kept` of the share's `rows` height rows were kept.
-    Kept {
-        /// Height rows kept.
-        kept: usize,
-        /// Height rows of the share.
-        rows: usize,
-        /// Why the row after the kept ones was not kept, when it was
-        /// there but not valid (a torn or missing last row is not named).
-        dropped: Option<String>,
-    },
-}
-
-/// The sentence `table --resume` says of it.
-impl std::fmt::Display for Resumed {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Resumed::Anew { why } => write!(f, "nothing to resume: {why}; starting anew"),
-            Resumed::Kept {
-                kept,
-                rows,
-                dropped,
-            } => {
-                write!(f, "resuming: {kept} of {rows} height rows kept")?;
-                if let Some(why) = dropped {
-                    write!(
-                        f,
-                        "; the next was not this run's ({why}), so it and the rows after it are \
-                         solved again"
-                    )?;
-                }
-                Ok(())
-            }
-        }
-    }
+    pub(super) _lock: OutputLock,
 }
 
 impl Progress {
@@ -278,7 +232,7 @@ impl Progress {
     }
 
     /// [`Progress::start`] once the lock is held.
-    fn start_locked(
+    pub(super) fn start_locked(
         job: &Job<'_>,
         out: &Path,
         lock: OutputLock,
@@ -303,187 +257,6 @@ impl Progress {
         Progress::open(files, out, first, empty_summary(job), &manifest(job), &[])
     }
 
-    /// Picks up an interrupted run of `job` writing `out`: checks that the
-    /// journal's manifest matches the job, keeps the partial CSV's complete
-    /// height rows that pass the row checks and agree with their journal
-    /// records, and drops the rest (solved again). A run of another job or
-    /// plant is refused; with nothing valid to resume, the run starts anew
-    /// ([`Progress::resumed`] says which). Refused, with nothing touched,
-    /// when another run holds the outputs' lock.
-    pub fn resume(job: &Job<'_>, out: &Path) -> Result<Progress, TableWriteError> {
-        PlantMap::new(job.plant, job.params)?;
-        not_a_directory(out)?;
-        let lock = lock_outputs(out)?;
-        let journal_path = journal_path(out);
-        let partial = partial_path(out);
-        let anew =
-            |lock, why: String| Progress::start_locked(job, out, lock, Some(Resumed::Anew { why }));
-        let journal = match input::read(&journal_path, InputKind::Journal) {
-            Ok(bytes) => bytes,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                return anew(
-                    lock,
-                    format!(
-                        "there is no interrupted run (no journal `{}`)",
-                        journal_path.display()
-                    ),
-                )
-            }
-            Err(e) => {
-                return Err(TableWriteError::Resume {
-                    path: out.to_owned(),
-                    why: format!(
-                        "its journal `{}` cannot be read: {e}",
-                        journal_path.display()
-                    ),
-                })
-            }
-        };
-        let journal = String::from_utf8_lossy(&journal);
-        let mut lines = journal.lines();
-        let Some(found) = lines
-            .next()
-            .and_then(|l| serde_json::from_str::<Manifest>(l).ok())
-        else {
-            return anew(
-                lock,
-                format!(
-                    "the journal `{}` does not say what the run was of",
-                    journal_path.display()
-                ),
-            );
-        };
-        let expected = manifest(job);
-        if found.plant != expected.plant {
-            return Err(TableWriteError::OtherPlant {
-                path: out.to_owned(),
-                found: found.plant,
-                expected: expected.plant,
-            });
-        }
-        let differs: Vec<&'static str> = [
-            ("parameters", !job.params.matches_toml(&found.params_toml)),
-            ("grid", found.grid != expected.grid),
-            ("shard", found.shard != expected.shard),
-            ("version", found.version != expected.version),
-            ("Jacobian method", found.jacobian != expected.jacobian),
-        ]
-        .into_iter()
-        .filter_map(|(what, differs)| differs.then_some(what))
-        .collect();
-        if !differs.is_empty() {
-            return Err(TableWriteError::OtherRun {
-                path: out.to_owned(),
-                differs,
-            });
-        }
-        let text = match input::read(&partial, InputKind::GainTable) {
-            Ok(text) => text,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                return anew(
-                    lock,
-                    format!("its partial table `{}` is missing", partial.display()),
-                )
-            }
-            Err(e) => {
-                return Err(TableWriteError::Resume {
-                    path: out.to_owned(),
-                    why: format!(
-                        "its partial table `{}` cannot be read: {e}",
-                        partial.display()
-                    ),
-                })
-            }
-        };
-        let head = format!("{}\n", header());
-        if !text.starts_with(head.as_bytes()) {
-            let why = if text.is_empty() {
-                format!("its partial table `{}` is empty", partial.display())
-            } else {
-                format!(
-                    "its partial table `{}` has no complete header (or another one)",
-                    partial.display()
-                )
-            };
-            return anew(lock, why);
-        }
-        // The journal's records, up to a torn last line.
-        let mut all = Vec::new();
-        for line in lines {
-            let Ok(r) = serde_json::from_str::<Record>(line) else {
-                break;
-            };
-            all.push(r);
-        }
-        // Rows the journal has finished (its markers, in order from the
-        // shard's first row): a row counts as done only if both the CSV and
-        // the journal have it.
-        let range = job.shard.rows(job.grid.heights.len());
-        let mut journal_done = 0;
-        for r in &all {
-            if r.failed.is_none() && r.flagged.is_none() && r.row == range.start + journal_done {
-                journal_done += 1;
-            }
-        }
-        let vels = &job.grid.vels.values;
-        let nv = vels.len();
-        // Whole height rows, each checked cell by cell, then against its
-        // journal records.
-        let mut keep = head.len();
-        let mut rows_done = 0;
-        let mut dropped = None;
-        'rows: while rows_done < journal_done.min(range.len()) {
-            let row = range.start + rows_done;
-            let h_d = job.grid.heights.values[row];
-            let mut at = keep;
-            let mut cells = Vec::with_capacity(nv);
-            for (j, &v_d) in vels.iter().enumerate() {
-                let Some(n) = text[at..].iter().position(|&b| b == b'\n') else {
-                    break 'rows; // torn or missing: solved again, as after any kill
-                };
-                let line = (2 + rows_done * nv + j) as u64;
-                match check_line(&text[at..at + n], line, h_d, v_d) {
-                    Ok(cell) => cells.push(cell),
-                    Err(e) => {
-                        dropped = Some(format!("{}: {e}", partial.display()));
-                        break 'rows;
-                    }
-                }
-                at += n + 1;
-            }
-            if let Err(why) = agrees(&all, row, h_d, vels, &cells) {
-                dropped = Some(format!(
-                    "{}: line {}: {why}",
-                    partial.display(),
-                    2 + rows_done * nv
-                ));
-                break;
-            }
-            keep = at;
-            rows_done += 1;
-        }
-        let next_row = range.start + rows_done;
-        let mut summary = empty_summary(job);
-        let records: Vec<Record> = all.into_iter().filter(|r| r.row < next_row).collect();
-        for r in &records {
-            r.add_to(&mut summary);
-        }
-        let csv = AtomicFile::reopen(out, keep as u64)?;
-        let mut fingerprint = Fingerprinter::new();
-        fingerprint.bytes(&text[..keep]);
-        let files = Files {
-            csv,
-            fingerprint,
-            lock,
-            resumed: Some(Resumed::Kept {
-                kept: rows_done,
-                rows: range.len(),
-                dropped,
-            }),
-        };
-        Progress::open(files, out, next_row, summary, &found, &records)
-    }
-
     /// What the resume found, for a run made by [`Progress::resume`].
     pub fn resumed(&self) -> Option<&Resumed> {
         self.resumed.as_ref()
@@ -492,7 +265,7 @@ impl Progress {
     /// A run at `next_row` with a fresh journal of `manifest` and `records`
     /// (written beside and renamed over the old one, so a crash meanwhile
     /// leaves the old one whole) and the sidecar's partial file.
-    fn open(
+    pub(super) fn open(
         files: Files,
         out: &Path,
         next_row: usize,
@@ -671,7 +444,7 @@ impl Progress {
     }
 }
 
-fn manifest(job: &Job<'_>) -> Manifest {
+pub(super) fn manifest(job: &Job<'_>) -> Manifest {
     Manifest {
         version: env!("CARGO_PKG_VERSION").into(),
         plant: job.plant,
@@ -683,7 +456,7 @@ fn manifest(job: &Job<'_>) -> Manifest {
 }
 
 /// Refuses an output path (or its sidecar's) that is a directory.
-fn not_a_directory(out: &Path) -> Result<(), TableWriteError> {
+pub(super) fn not_a_directory(out: &Path) -> Result<(), TableWriteError> {
     for p in [out.to_owned(), sidecar_path(out)] {
         if p.is_dir() {
             return Err(io_error(
@@ -698,80 +471,11 @@ fn not_a_directory(out: &Path) -> Result<(), TableWriteError> {
 
 /// What [`Progress::open`] takes over: the CSV, its fingerprint so far,
 /// the lock and what a resume found.
-struct Files {
-    csv: AtomicFile,
-    fingerprint: Fingerprinter,
-    lock: OutputLock,
-    resumed: Option<Resumed>,
-}
-
-/// Whether the journal's records of `row` (of height `h_d`) name exactly
-/// the failed and the flagged cells of the checked `cells`, with the same
-/// warnings; why not, if not.
-fn agrees(
-    records: &[Record],
-    row: usize,
-    h_d: f64,
-    vels: &[f64],
-    cells: &[RowCell],
-) -> Result<(), String> {
-    let mut failed: Vec<f64> = Vec::new();
-    let mut flagged: Vec<(f64, &str)> = Vec::new();
-    for r in records.iter().filter(|r| r.row == row) {
-        if let Some(f) = &r.failed {
-            if f.h_d != h_d {
-                return Err(format!(
-                    "the journal records a failed cell at h_d = {:?}",
-                    f.h_d
-                ));
-            }
-            failed.push(f.v_d);
-        }
-        if let Some(f) = &r.flagged {
-            if f.h_d != h_d {
-                return Err(format!(
-                    "the journal records a flagged cell at h_d = {:?}",
-                    f.h_d
-                ));
-            }
-            flagged.push((f.v_d, warning_kind(&f.warning)));
-        }
-    }
-    for (&v_d, cell) in vels.iter().zip(cells) {
-        let journal_failed = failed.iter().filter(|&&v| v == v_d).count();
-        let journal_flag: Vec<&str> = flagged
-            .iter()
-            .filter(|(v, _)| *v == v_d)
-            .map(|(_, w)| *w)
-            .collect();
-        let csv_flag: Vec<&str> = cell.warning.as_deref().into_iter().collect();
-        if journal_failed != usize::from(!cell.converged) || journal_flag != csv_flag {
-            return Err(format!(
-                "the cell (h_d = {h_d:?}, v_d = {v_d:?}) is {} in the partial table but {} in \
-                 the journal",
-                state(!cell.converged, &csv_flag),
-                state(journal_failed > 0, &journal_flag)
-            ));
-        }
-    }
-    if failed.len() + flagged.len()
-        > cells
-            .iter()
-            .filter(|c| !c.converged || c.warning.is_some())
-            .count()
-    {
-        return Err("the journal records cells the partial table does not have".into());
-    }
-    Ok(())
-}
-
-/// `failed`, `flagged (kind)` or `converged`, for [`agrees`]'s message.
-fn state(failed: bool, warnings: &[&str]) -> String {
-    match (failed, warnings) {
-        (true, _) => "failed".into(),
-        (false, []) => "converged".into(),
-        (false, w) => format!("flagged ({})", w.join(", ")),
-    }
+pub(super) struct Files {
+    pub(super) csv: AtomicFile,
+    pub(super) fingerprint: Fingerprinter,
+    pub(super) lock: OutputLock,
+    pub(super) resumed: Option<Resumed>,
 }
 
 /// The lock a run writing the table `out` holds: `out` with the extension
@@ -897,7 +601,7 @@ fn finite_or_failed(cell: &mut Cell) {
 }
 
 /// The summary of `job` before any row: its cells, none failed or flagged.
-fn empty_summary(job: &Job<'_>) -> TableSummary {
+pub(super) fn empty_summary(job: &Job<'_>) -> TableSummary {
     TableSummary {
         cells: job.shard.rows(job.grid.heights.len()).len() * job.grid.vels.len(),
         failed: Vec::new(),
@@ -907,7 +611,7 @@ fn empty_summary(job: &Job<'_>) -> TableSummary {
 
 impl Record {
     /// Adds the record's failed or flagged cell to `summary`.
-    fn add_to(&self, summary: &mut TableSummary) {
+    pub(super) fn add_to(&self, summary: &mut TableSummary) {
         if let Some(f) = &self.failed {
             summary.failed.push(f.clone());
         }

@@ -21,10 +21,12 @@ pub mod export;
 pub mod grid;
 pub mod load;
 pub mod merge;
+pub mod resume;
 pub mod sidecar;
 pub mod spot;
 
 pub use batch::{Job, Progress, TableWriteError};
 pub use grid::{Grid, Shard};
 pub use load::{GainTable, TableError};
+pub use resume::Resumed;
 pub use spot::SpotTable;
