@@ -329,7 +329,7 @@ fn map_apex_below_touchdown_height_is_refused() {
         .and_then(|t| t.trim().parse().ok())
         .unwrap_or_else(|| panic!("no touchdown height in {stderr}"));
     assert!(
-        (stated - z_td).abs() <= 5e-7 * z_td,
+        (stated - z_td).abs() <= 5e-7, // half a unit in the sixth digit
         "{stated} vs {z_td}: {stderr}"
     );
     assert!(stderr.contains("height 0.349843 m"), "{stderr}");
