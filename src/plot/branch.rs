@@ -22,12 +22,16 @@ pub const UNSTABLE_COLOR: RGBColor = RGBColor(0xD6, 0x27, 0x28);
 const FROZEN_COLOR: RGBColor = RGBColor(0x94, 0x67, 0xBD);
 /// The event markers (`#2CA02C`).
 const EVENT_COLOR: RGBColor = RGBColor(0x2C, 0xA0, 0x2C);
+/// Points with warnings (spurious, unreachable, stroke exceeded, energy
+/// imbalance), ringed (`#FF7F0E`).
+pub const FLAGGED_COLOR: RGBColor = RGBColor(0xFF, 0x7F, 0x0E);
 
 /// Draws `branch` to `path` (`.svg` or `.png`, [`BRANCH_SIZE`]): three
 /// panels over the parameter, `u*` (deg), `z*` (m) and `|μ|max` with the
 /// unit circle's 1 drawn; stable runs of points thick in
-/// [`STABLE_COLOR`], unstable runs thin in [`UNSTABLE_COLOR`]; every event
-/// but the end a diamond labelled with its kind.
+/// [`STABLE_COLOR`], unstable runs thin in [`UNSTABLE_COLOR`]; points
+/// with warnings ringed in [`FLAGGED_COLOR`]; every event but the end a
+/// diamond labelled with its kind.
 pub fn plot_branch(branch: &BranchSummary, path: &Path) -> Result<(), PlotError> {
     if branch.points.is_empty() {
         return Err(PlotError::NoSamples {
@@ -207,6 +211,22 @@ impl Figure for BranchFigure<'_> {
                     .draw_series(LineSeries::new(frozen, FROZEN_COLOR.stroke_width(2)))?
                     .label("|A + B K₀|, first gain frozen")
                     .legend(swatch(FROZEN_COLOR.stroke_width(2)));
+            }
+            let flagged: Vec<(f64, f64)> = b
+                .points
+                .iter()
+                .filter(|p| !p.info.warnings.is_empty())
+                .map(|p| (p.param, value(&p.info)))
+                .collect();
+            if !flagged.is_empty() {
+                chart
+                    .draw_series(
+                        flagged
+                            .into_iter()
+                            .map(|at| Circle::new(at, 4, FLAGGED_COLOR.stroke_width(1))),
+                    )?
+                    .label("flagged (warnings)")
+                    .legend(|(x, y)| Circle::new((x + 10, y), 4, FLAGGED_COLOR.stroke_width(1)));
             }
             for (j, (at, label)) in markers(b, value).into_iter().enumerate() {
                 // Neighbouring labels staggered in height.

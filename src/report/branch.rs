@@ -3,6 +3,7 @@
 
 use crate::solve::continuation::tracker::short;
 use crate::solve::continuation::{Continuation, Event, PointInfo, Stop};
+use crate::solve::s2s::JacobianMethod;
 use serde::Serialize;
 use std::fmt::Write;
 
@@ -23,6 +24,12 @@ pub struct BranchSummary {
     pub model: &'static str,
     /// The parameter continued in.
     pub param_name: &'static str,
+    /// How the Jacobians, multipliers and test functions were computed.
+    pub jacobian: JacobianMethod,
+    /// Points of an exact branch whose exact step failed (its integration;
+    /// the map's did not), computed by central differences instead (each
+    /// point's `jacobian` says which).
+    pub fd_fallback_points: usize,
     /// The points, in order along the branch.
     pub points: Vec<BranchPoint>,
     /// The events, in order, the last the end.
@@ -31,22 +38,87 @@ pub struct BranchSummary {
     pub stop: Stop,
     /// The same, as a sentence.
     pub stop_text: String,
+    /// Where the branch first carries each kind of warning, in order along
+    /// the branch.
+    pub flagged: Vec<Flagged>,
+    /// The same, as a sentence (none when no point is flagged).
+    pub flagged_text: Option<String>,
+}
+
+/// The first point of a branch that carries a kind of warning.
+#[derive(Clone, Debug, Serialize)]
+pub struct Flagged {
+    /// The warning's kind (`"spurious"`, `"stroke_exceeded"`, …).
+    pub kind: &'static str,
+    /// The parameter there.
+    pub param: f64,
+    /// The point's index.
+    pub point: usize,
+}
+
+/// The first point with each kind of warning, in order along the branch.
+fn first_flags(points: &[BranchPoint]) -> Vec<Flagged> {
+    let mut out: Vec<Flagged> = Vec::new();
+    for (i, p) in points.iter().enumerate() {
+        for w in &p.info.warnings {
+            if !out.iter().any(|f| f.kind == w.kind()) {
+                out.push(Flagged {
+                    kind: w.kind(),
+                    param: p.param,
+                    point: i,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// `"the branch enters flagged territory at k = 1050 (stroke_exceeded);
+/// spurious first at k = 600"`.
+fn flagged_text(param_name: &str, flags: &[Flagged]) -> Option<String> {
+    let (first, rest) = flags.split_first()?;
+    let mut s = format!(
+        "the branch enters flagged territory at {param_name} = {} ({})",
+        short(first.param),
+        first.kind
+    );
+    for f in rest {
+        let _ = write!(s, "; {} first at {param_name} = {}", f.kind, short(f.param));
+    }
+    s.push_str(" (flagged points are kept: see their warnings)");
+    Some(s)
 }
 
 impl BranchSummary {
-    /// The summary of `branch` of `model` in `param_name`.
-    pub fn new(model: &'static str, param_name: &'static str, branch: &Continuation) -> Self {
-        BranchSummary {
-            model,
-            param_name,
-            points: branch
+    /// The summary of `branch` of `model` in `param_name`, its Jacobians
+    /// by `jacobian`.
+    pub fn new(
+        model: &'static str,
+        param_name: &'static str,
+        jacobian: JacobianMethod,
+        branch: &Continuation,
+    ) -> Self {
+        let points: Vec<BranchPoint> = branch
                 .points
                 .iter()
                 .map(|p| BranchPoint {
                     param: p.lambda(),
                     info: p.info.clone(),
                 })
-                .collect(),
+                .collect();
+        let flagged = first_flags(&points);
+        let fd_fallback_points = points
+            .iter()
+            .filter(|p| p.info.jacobian != jacobian)
+            .count();
+        BranchSummary {
+            model,
+            param_name,
+            jacobian,
+            fd_fallback_points,
+            flagged_text: flagged_text(param_name, &flagged),
+            flagged,
+            points,
             events: branch.events.clone(),
             stop: branch.stop.clone(),
             stop_text: branch.stop.to_string(),
@@ -71,6 +143,8 @@ impl BranchSummary {
             "saturated_descent",
             "saturated_ascent",
             "frozen_multiplier",
+            "warnings",
+            "jacobian",
         ] {
             h.push(c.to_owned());
         }
@@ -102,6 +176,8 @@ impl BranchSummary {
                     opt(i.saturated.map(|s| s[0])),
                     opt(i.saturated.map(|s| s[1])),
                     opt(i.frozen_multiplier),
+                    warning_kinds(i, ";"),
+                    i.jacobian.name().to_owned(),
                 ]
             })
             .collect()
@@ -117,13 +193,22 @@ impl BranchSummary {
         };
         let _ = writeln!(
             s,
-            "branch of {model} in {}: {} points",
+            "branch of {model} in {}: {} points (jacobian {}{})",
             self.param_name,
-            self.points.len()
+            self.points.len(),
+            self.jacobian,
+            if self.fd_fallback_points > 0 {
+                format!(
+                    "; fd at {} points, where the exact step's integration failed",
+                    self.fd_fallback_points
+                )
+            } else {
+                String::new()
+            }
         );
         let _ = writeln!(
             s,
-            "{:>14} {:>10} {:>10} {:>9} {:>9} {:>9}  stable",
+            "{:>14} {:>10} {:>10} {:>9} {:>9} {:>9}  stable  flags",
             self.param_name, "z* m", "u* rad", "A", "K", "|mu|max"
         );
         let cell = |x: Option<f64>| x.map_or_else(|| "-".to_owned(), |v| format!("{v:.4}"));
@@ -136,14 +221,15 @@ impl BranchSummary {
                 .fold(0.0, f64::max);
             let _ = writeln!(
                 s,
-                "{:>14} {:>10.6} {:>10.6} {:>9} {:>9} {:>9.4}  {}",
+                "{:>14} {:>10.6} {:>10.6} {:>9} {:>9} {:>9.4}  {:<6}  {}",
                 short(p.param),
                 i.z_star,
                 i.u_star,
                 cell(i.a),
                 cell(i.k),
                 mu,
-                if i.stable { "yes" } else { "no" }
+                if i.stable { "yes" } else { "no" },
+                warning_kinds(i, ",")
             );
         }
         let _ = writeln!(s, "events:");
@@ -164,6 +250,18 @@ impl BranchSummary {
             );
         }
         let _ = writeln!(s, "stop: {}", self.stop_text);
+        if let Some(flags) = &self.flagged_text {
+            let _ = writeln!(s, "flags: {flags}");
+        }
         s
     }
+}
+
+/// The kinds of a point's warnings joined by `sep` (empty for none).
+fn warning_kinds(i: &PointInfo, sep: &str) -> String {
+    i.warnings
+        .iter()
+        .map(|w| w.kind())
+        .collect::<Vec<_>>()
+        .join(sep)
 }

@@ -117,6 +117,18 @@ pub enum OrbitWarning {
 /// (`rtol = 1e-6`) it is about 4e-6 at 1.1 m / 0.5 m/s.
 pub const ENERGY_TOL: f64 = 1e-4;
 
+impl OrbitWarning {
+    /// The kind as JSON spells it (`"spurious"`, `"stroke_exceeded"`, …).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            OrbitWarning::Unreachable { .. } => "unreachable",
+            OrbitWarning::Spurious { .. } => "spurious",
+            OrbitWarning::StrokeExceeded { .. } => "stroke_exceeded",
+            OrbitWarning::EnergyImbalance { .. } => "energy_imbalance",
+        }
+    }
+}
+
 impl core::fmt::Display for OrbitWarning {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match *self {
@@ -341,6 +353,54 @@ fn continuation<M: ApexMap + ?Sized>(
     Ok(orbit)
 }
 
+/// The checks of an orbit `(z, u)` for `request` whose full step is
+/// `step`: [`OrbitWarning::Spurious`] or [`OrbitWarning::Unreachable`]
+/// more than 1 cm off `h_d` (as after a given first guess),
+/// [`OrbitWarning::StrokeExceeded`], and, when `periodic` (the residual
+/// converged), [`OrbitWarning::EnergyImbalance`] beyond [`ENERGY_TOL`].
+/// The orbit solver and the continuation's points share them.
+pub fn check<M: ApexMap + ?Sized>(
+    map: &M,
+    request: OrbitRequest,
+    z: f64,
+    u: f64,
+    step: &StepReport,
+    periodic: bool,
+) -> Vec<OrbitWarning> {
+    let height_error = z - request.h_d;
+    let p = map.params();
+    let mut warnings = Vec::new();
+    if height_error.abs() > HEIGHT_WARN {
+        // The spurious fixed points skim just above the touchdown height;
+        // otherwise an apex below h_d with the thrust at F_max is what the
+        // bounds can sustain.
+        let clearance = z - p.l0 * u.cos();
+        if clearance > HEIGHT_WARN && height_error < 0.0 && step.peak_thrust >= p.f_max {
+            warnings.push(OrbitWarning::Unreachable { height_error });
+        } else {
+            warnings.push(OrbitWarning::Spurious {
+                height_error,
+                clearance,
+            });
+        }
+    }
+    if !step.stroke_ok {
+        warnings.push(OrbitWarning::StrokeExceeded {
+            max_compression: step.max_compression,
+            s_max: p.s_max,
+        });
+    }
+    // Only a periodic step balances its energy: an iterate Newton did not
+    // converge is off by its residual, which is not the tolerance's fault.
+    if let Some(imbalance) = map.energy_imbalance(step).filter(|_| periodic) {
+        let scale = step.thrust_work.abs().max(p.m * p.g * p.l0);
+        if imbalance.abs() > ENERGY_TOL * scale {
+            warnings.push(OrbitWarning::EnergyImbalance { imbalance, scale });
+        }
+    }
+    warnings
+}
+
 /// Newton's method from `(z0, u0)` on the orbit residual
 /// `r(z, u) = (z' − z, xd' − v_d)`, then the orbit's step report and
 /// warnings at the last iterate.
@@ -371,39 +431,12 @@ fn newton<M: ApexMap + ?Sized>(
         .step(Apex { z, xd: request.v_d }, u, request.h_d)
         .map_err(|source| OrbitError::Map { z, u, source })?;
     let height_error = z - request.h_d;
-    let p = map.params();
-    let mut warnings = Vec::new();
-    if height_error.abs() > HEIGHT_WARN {
-        // The spurious fixed points skim just above the touchdown height;
-        // otherwise an apex below h_d with the thrust at F_max is what the
-        // bounds can sustain.
-        let clearance = z - p.l0 * u.cos();
-        if clearance > HEIGHT_WARN && height_error < 0.0 && step.peak_thrust >= p.f_max {
-            warnings.push(OrbitWarning::Unreachable { height_error });
-        } else {
-            warnings.push(OrbitWarning::Spurious {
-                height_error,
-                clearance,
-            });
-        }
-    }
-    if !step.stroke_ok {
-        warnings.push(OrbitWarning::StrokeExceeded {
-            max_compression: step.max_compression,
-            s_max: p.s_max,
-        });
-    }
-    let mut converged = stop == NewtonStop::Converged;
-    // Only a periodic step balances its energy: an iterate Newton did not
-    // converge is off by its residual, which is not the tolerance's fault.
-    if let Some(imbalance) = map.energy_imbalance(&step).filter(|_| converged) {
-        let scale = step.thrust_work.abs().max(p.m * p.g * p.l0);
-        let balanced = imbalance.abs() <= ENERGY_TOL * scale;
-        if !balanced {
-            warnings.push(OrbitWarning::EnergyImbalance { imbalance, scale });
-            converged = false;
-        }
-    }
+    let warnings = check(&*map, request, z, u, &step, stop == NewtonStop::Converged);
+    // An energy imbalance says the integration is too loose: not converged.
+    let converged = stop == NewtonStop::Converged
+        && !warnings
+            .iter()
+            .any(|w| matches!(w, OrbitWarning::EnergyImbalance { .. }));
     Ok(Orbit {
         request,
         converged,

@@ -140,6 +140,61 @@ impl CanonicalSlip {
         Ok(forward(report)?.z_next)
     }
 
+    /// The same model integrated at the tolerances `rtol`, `atol` (the
+    /// rules of docs/model.md §2), e.g. to see how far a result moves
+    /// when they tighten.
+    pub fn with_tolerances(self, rtol: f64, atol: f64) -> Result<CanonicalSlip, CanonicalError> {
+        let params = Params {
+            rtol,
+            atol,
+            ..*self.params()
+        };
+        params.validate()?;
+        Ok(CanonicalSlip {
+            map: PoincareMap::new(params),
+            ..self
+        })
+    }
+
+    /// The exact slopes of the return map at `(y, alpha0)`, from the
+    /// variational equations of one step of the full state
+    /// ([`PoincareMap::step_sensitivity`]); at fixed energy the apex speed
+    /// follows the height, `dvx/dy = −g/vx`:
+    ///
+    /// ```text
+    /// dP/dy  = ∂y'/∂y + ∂y'/∂vx · (−g/vx)      (-)
+    /// dP/dα0 = −∂y'/∂u                          (m/rad; u = π/2 − α0)
+    /// ```
+    pub fn return_slopes(&mut self, y: f64, alpha0: f64) -> Result<[f64; 2], CanonicalError> {
+        let (apex, u) = self.input(y, alpha0)?;
+        let s = self.map.step_sensitivity(apex, u, y)?;
+        if s.next.xd <= 0.0 {
+            return Err(CanonicalError::Reversed { v_next: s.next.xd });
+        }
+        if apex.xd <= 0.0 {
+            // At E/(m g) the speed's derivative in y is unbounded.
+            return Err(CanonicalError::AboveEnergy {
+                y,
+                y_max: self.max_height(),
+            });
+        }
+        let dvx_dy = -self.constants.g / apex.xd;
+        Ok([s.dz[0] + s.dz[1] * dvx_dy, -s.dz[2]])
+    }
+
+    /// `E' − E` (J) over one step from the apex at height `y` (m) with the
+    /// angle of attack `alpha0` (rad): zero for the exact conservative map,
+    /// so a measure of the integration's error, and the step's report.
+    pub fn energy_change(
+        &mut self,
+        y: f64,
+        alpha0: f64,
+    ) -> Result<(f64, StepReport), CanonicalError> {
+        let report = self.step(y, alpha0)?;
+        let e = self.constants.energy(report.v_next, report.z_next);
+        Ok((e - self.energy, report))
+    }
+
     fn input(&self, y: f64, alpha0: f64) -> Result<(Apex, f64), CanonicalError> {
         for (name, value) in [("y", y), ("alpha0", alpha0)] {
             if !value.is_finite() {

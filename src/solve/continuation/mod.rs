@@ -17,5 +17,5 @@ pub mod tracker;
 
 pub use events::{Event, EventKind, FlightPhase};
 pub use param::{ContinuationParam, ParamKeyError};
-pub use problem::{central_jacobian, Branch, Jacobian, PointInfo, Test};
+pub use problem::{central_jacobian, central_lambda, Branch, Jacobian, PointInfo, Test};
 pub use tracker::{continue_branch, Continuation, ContinuationError, Point, Settings, Stop};

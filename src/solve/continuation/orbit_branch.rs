@@ -6,21 +6,34 @@
 //! ```
 //!
 //! with `λ` a parameter key (the map rebuilt on the parameters at each
-//! `λ`), `h_d` or `v_d`. Each point reports the S2S linearisation of
-//! [`s2s::linearize`] (A, B, K, J and its eigenvalues), the peak
-//! compression, the fractions of the flights at `F_max`
-//! ([`saturation`](super::saturation)) and the multiplier `A + B K₀` of
-//! the first point's gain.
+//! `λ`), `h_d` or `v_d`. Each point reports the S2S linearisation (A, B,
+//! K, J and its eigenvalues), the peak compression, the fractions of the
+//! flights at `F_max` ([`saturation`](super::saturation)), the multiplier
+//! `A + B K₀` of the first point's gain and the checks of
+//! [`orbit::check`].
+//!
+//! By [`JacobianMethod::Fd`] the linearisation is [`s2s::linearize`] and
+//! `[∂F/∂x | ∂F/∂λ]` central differences (six map steps). By
+//! [`JacobianMethod::Exact`] both come from one step with its variational
+//! equations ([`PoincareMap::step_sensitivity`]), shared by the
+//! corrector's Jacobian and the point's report:
+//!
+//! ```text
+//! ∂F/∂(z, u) = [[∂z'/∂z − 1, ∂z'/∂u], [∂xd'/∂z, ∂xd'/∂u]]
+//! ∂F/∂v_d    = (∂z'/∂xd, ∂xd'/∂xd − 1)     (v_d is the apex speed; E_d = m g_e h_d)
+//! ∂F/∂λ      central differences for h_d and the keys (two map steps)
+//! ```
 
 use super::param::{ContinuationParam, ParamKeyError};
-use super::problem::{Branch, PointInfo, Test};
+use super::problem::{central_jacobian, central_lambda, Branch, Jacobian, PointInfo, Test};
 use super::saturation::{saturated_step, SATURATED};
 use crate::model::map::{Apex, ApexMap, MapError, PoincareMap};
+use crate::model::sensitivity::StepSensitivity;
 use crate::params::Params;
 use crate::solve::fd::FdSteps;
 use crate::solve::newton::NewtonStop;
-use crate::solve::orbit::{Orbit, OrbitRequest};
-use crate::solve::s2s;
+use crate::solve::orbit::{self, Orbit, OrbitRequest};
+use crate::solve::s2s::{self, JacobianMethod, S2s};
 
 /// Why a point of the orbit branch could not be evaluated.
 #[derive(Debug, thiserror::Error)]
@@ -43,6 +56,10 @@ pub struct OrbitBranch {
     frozen_gain: Option<f64>,
     map: PoincareMap,
     map_at: Option<f64>,
+    method: JacobianMethod,
+    /// The last exact step, at `(z, u, λ)` (none where its integration
+    /// failed).
+    exact: Option<([f64; 3], Option<StepSensitivity>)>,
 }
 
 impl OrbitBranch {
@@ -57,7 +74,45 @@ impl OrbitBranch {
             frozen_gain: None,
             map: PoincareMap::new(base),
             map_at: None,
+            method: JacobianMethod::Fd,
+            exact: None,
         }
+    }
+
+    /// The same branch with its Jacobians by `method`.
+    pub fn with_jacobian(mut self, method: JacobianMethod) -> OrbitBranch {
+        self.method = method;
+        self
+    }
+
+    /// How its Jacobians are computed.
+    pub fn jacobian_method(&self) -> JacobianMethod {
+        self.method
+    }
+
+    /// The exact step at `(z, u)` and `lambda`, reused while the point is
+    /// the same (the corrector's last Jacobian is the report's); none
+    /// where its integration fails (its step size can collapse where the
+    /// ascent's thrust leaves `F_max` just before the apex, on orbits the
+    /// map itself still integrates), and the point falls back to central
+    /// differences, which then fail where the map fails.
+    fn sensitivity(
+        &mut self,
+        x: &[f64],
+        lambda: f64,
+    ) -> Result<Option<StepSensitivity>, OrbitBranchError> {
+        let key = [x[0], x[1], lambda];
+        if let Some((at, s)) = self.exact {
+            if at == key {
+                return Ok(s);
+            }
+        }
+        let (map, r) = self.map(lambda)?;
+        let s = map
+            .step_sensitivity(Apex { z: x[0], xd: r.v_d }, x[1], r.h_d)
+            .ok();
+        self.exact = Some((key, s));
+        Ok(s)
     }
 
     /// The parameters and the request at `lambda`.
@@ -104,9 +159,31 @@ impl Branch for OrbitBranch {
         (vec![self.fd.z, self.fd.u], 2e-4 * lambda.abs().max(1.0))
     }
 
+    fn jacobian(&mut self, x: &[f64], lambda: f64) -> Result<Jacobian, Self::Error> {
+        if self.method == JacobianMethod::Fd {
+            return central_jacobian(self, x, lambda);
+        }
+        let Some(s) = self.sensitivity(x, lambda)? else {
+            return central_jacobian(self, x, lambda);
+        };
+        let (dz, dxd) = (s.dz, s.dxd);
+        let fl = match self.param {
+            ContinuationParam::VelD => vec![dz[1], dxd[1] - 1.0],
+            _ => central_lambda(self, x, lambda)?,
+        };
+        Ok(Jacobian {
+            fx: vec![vec![dz[0] - 1.0, dz[2]], vec![dxd[0], dxd[2]]],
+            fl,
+        })
+    }
+
     fn inspect(&mut self, x: &[f64], lambda: f64) -> Result<PointInfo, Self::Error> {
         let fd = self.fd;
         let frozen = self.frozen_gain;
+        let exact = match self.method {
+            JacobianMethod::Exact => self.sensitivity(x, lambda)?,
+            JacobianMethod::Fd => None,
+        };
         let (map, request) = self.map(lambda)?;
         let p = *ApexMap::params(map);
         let (z, u) = (x[0], x[1]);
@@ -123,7 +200,11 @@ impl Branch for OrbitBranch {
             step,
             warnings: Vec::new(),
         };
-        let lin = s2s::linearize(map, &orbit, fd)?;
+        let lin = match exact {
+            Some(s) => S2s::from_rows(s.dz, s.dxd, JacobianMethod::Exact),
+            None => s2s::linearize(map, &orbit, fd)?,
+        };
+        let warnings = orbit::check(&*map, request, z, u, &step, true);
         let j = lin.j;
         let stable = lin.eigenvalues.iter().all(|e| e.re.hypot(e.im) < 1.0);
         let has_range = p.f_max > p.f_min;
@@ -150,6 +231,8 @@ impl Branch for OrbitBranch {
             max_compression: Some(step.max_compression),
             saturated: has_range.then_some(sigma),
             frozen_multiplier,
+            warnings,
+            jacobian: lin.method,
             tests,
         })
     }

@@ -6,7 +6,8 @@
 //! overrides it and nothing else changes.
 
 use super::linalg::Matrix;
-use crate::solve::s2s::Complex;
+use crate::solve::orbit::OrbitWarning;
+use crate::solve::s2s::{Complex, JacobianMethod};
 use serde::Serialize;
 
 /// `[∂F/∂x | ∂F/∂λ]` at one point.
@@ -85,6 +86,16 @@ pub struct PointInfo {
     pub saturated: Option<[f64; 2]>,
     /// `A + B K₀` with the first point's gain frozen (-).
     pub frozen_multiplier: Option<f64>,
+    /// The checks `slipsearch orbit` makes of an orbit
+    /// ([`orbit::check`](crate::solve::orbit::check)): a spurious or
+    /// unreachable apex, the stroke exceeded, the energy imbalanced. A
+    /// flagged point stays on the branch (a fold onto spurious orbits is
+    /// the map's own), marked.
+    pub warnings: Vec<OrbitWarning>,
+    /// How this point's `J`, multipliers and tests were computed: the
+    /// branch's method, or central differences where the exact step's
+    /// integration failed and the map's did not.
+    pub jacobian: JacobianMethod,
     /// The test functions, by [`Test::index`]; none where a test does not
     /// apply.
     #[serde(skip)]
@@ -116,16 +127,15 @@ pub trait Branch {
 }
 
 /// `[∂F/∂x | ∂F/∂λ]` by central differences with the steps of
-/// [`Branch::fd_steps`] (`2 (N + 1)` evaluations of `F`); in `λ`, where
-/// `F` fails on one side (a parameter's bound closer than a step), the
-/// second-order one-sided difference on the other side.
+/// [`Branch::fd_steps`] (`2 (N + 1)` evaluations of `F`); in `λ` by
+/// [`central_lambda`].
 pub fn central_jacobian<P: Branch + ?Sized>(
     p: &mut P,
     x: &[f64],
     lambda: f64,
 ) -> Result<Jacobian, P::Error> {
     let n = p.dim();
-    let (hx, hl) = p.fd_steps(x, lambda);
+    let (hx, _) = p.fd_steps(x, lambda);
     let mut fx = vec![vec![0.0; n]; n];
     for j in 0..n {
         let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
@@ -136,22 +146,35 @@ pub fn central_jacobian<P: Branch + ?Sized>(
             fx[i][j] = (rp[i] - rm[i]) / (2.0 * hx[j]);
         }
     }
-    // Central in λ; where one side fails (a parameter bound within a step,
-    // e.g. d = 0), the second-order one-sided difference on the other.
-    let fl = match (p.residual(x, lambda + hl), p.residual(x, lambda - hl)) {
-        (Ok(rp), Ok(rm)) => (0..n).map(|i| (rp[i] - rm[i]) / (2.0 * hl)).collect(),
-        (plus, minus) => {
-            let side = if plus.is_ok() { 1.0 } else { -1.0 };
-            let r1 = match (plus, minus) {
-                (Ok(r), _) | (_, Ok(r)) => r,
-                (Err(e), Err(_)) => return Err(e),
-            };
-            let r0 = p.residual(x, lambda)?;
-            let r2 = p.residual(x, lambda + 2.0 * side * hl)?;
-            (0..n)
-                .map(|i| side * (-3.0 * r0[i] + 4.0 * r1[i] - r2[i]) / (2.0 * hl))
-                .collect()
-        }
-    };
+    let fl = central_lambda(p, x, lambda)?;
     Ok(Jacobian { fx, fl })
+}
+
+/// `∂F/∂λ` by a central difference with the step of [`Branch::fd_steps`];
+/// where `F` fails on one side (a parameter bound within a step, e.g.
+/// `d = 0`), the second-order one-sided difference on the other.
+pub fn central_lambda<P: Branch + ?Sized>(
+    p: &mut P,
+    x: &[f64],
+    lambda: f64,
+) -> Result<Vec<f64>, P::Error> {
+    let n = p.dim();
+    let (_, hl) = p.fd_steps(x, lambda);
+    Ok(
+        match (p.residual(x, lambda + hl), p.residual(x, lambda - hl)) {
+            (Ok(rp), Ok(rm)) => (0..n).map(|i| (rp[i] - rm[i]) / (2.0 * hl)).collect(),
+            (plus, minus) => {
+                let side = if plus.is_ok() { 1.0 } else { -1.0 };
+                let r1 = match (plus, minus) {
+                    (Ok(r), _) | (_, Ok(r)) => r,
+                    (Err(e), Err(_)) => return Err(e),
+                };
+                let r0 = p.residual(x, lambda)?;
+                let r2 = p.residual(x, lambda + 2.0 * side * hl)?;
+                (0..n)
+                    .map(|i| side * (-3.0 * r0[i] + 4.0 * r1[i] - r2[i]) / (2.0 * hl))
+                    .collect()
+            }
+        },
+    )
 }

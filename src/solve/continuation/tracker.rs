@@ -696,6 +696,8 @@ mod tests {
                 max_compression: None,
                 saturated: None,
                 frozen_multiplier: None,
+                warnings: Vec::new(),
+                jacobian: crate::solve::s2s::JacobianMethod::Fd,
                 tests,
             })
         }

@@ -1,7 +1,7 @@
 //! `slipsearch continue`: a branch of periodic orbits in one parameter,
 //! with its events (`continue` is a keyword, hence the module's name).
 
-use crate::cli::{finite, plot_format, ModelArgs};
+use crate::cli::{finite, plot_format, Jacobian, ModelArgs};
 use crate::failure::Failure;
 use crate::stdout::{emit, print_json};
 use clap::Args;
@@ -17,6 +17,7 @@ use slipsearch::solve::continuation::{
     continue_branch, Branch, Continuation, ContinuationParam, Settings, Stop,
 };
 use slipsearch::solve::orbit::{self, Guess, OrbitRequest, SolverSettings};
+use slipsearch::solve::s2s::JacobianMethod;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -79,6 +80,15 @@ pub(crate) struct ContinueArgs {
     /// End the branch at its first fold instead of following it round.
     #[arg(long = "stop-at-fold")]
     stop_at_fold: bool,
+    /// How the corrector's Jacobian, J, A, B, K, the multipliers and the
+    /// event tests are computed: exact (variational equations of the step,
+    /// exact up to the integration tolerance; a point where their
+    /// integration fails falls back to fd and says so) or fd (central
+    /// differences) [default: exact for seyfarth2003, faster and its
+    /// events ~1e-9° from rtol = 1e-12 against fd's 1.5e-6°; fd for the
+    /// SLIP, whose exact step fails on orbits with the ascent at F_max]
+    #[arg(long = "jacobian", value_enum)]
+    jacobian: Option<Jacobian>,
     #[command(flatten)]
     model_args: ModelArgs,
 }
@@ -131,13 +141,17 @@ pub(crate) fn run(args: ContinueArgs) -> Result<ExitCode, Failure> {
     };
     let canonical = args.model == Model::Seyfarth2003;
     let param = ContinuationParam::parse(&args.param, canonical)?;
+    let method = match (args.jacobian, canonical) {
+        (Some(Jacobian::Fd), _) | (None, false) => JacobianMethod::Fd,
+        (Some(Jacobian::Exact), _) | (None, true) => JacobianMethod::Exact,
+    };
     let branch = if canonical {
-        run_canonical(&args, from, to, &settings)?
+        run_canonical(&args, method, from, to, &settings)?
     } else {
-        run_slip(&args, param, from, to, &settings)?
+        run_slip(&args, method, param, from, to, &settings)?
     };
     let model = if canonical { "seyfarth2003" } else { "slip" };
-    let summary = BranchSummary::new(model, param.name(), &branch);
+    let summary = BranchSummary::new(model, param.name(), method, &branch);
     if args.model_args.json {
         print_json(&summary)?;
     } else {
@@ -155,6 +169,9 @@ pub(crate) fn run(args: ContinueArgs) -> Result<ExitCode, Failure> {
         plot::plot_branch(&summary, path)?;
         say!("wrote {}", path.display());
     }
+    if let Some(flags) = &summary.flagged_text {
+        say!("note: {flags}");
+    }
     if branch.stop.completed() {
         if matches!(branch.stop, Stop::OrbitLost { .. }) {
             say!("note: the branch ended before --to: {}", branch.stop);
@@ -169,6 +186,7 @@ pub(crate) fn run(args: ContinueArgs) -> Result<ExitCode, Failure> {
 /// The SLIP's orbit branch.
 fn run_slip(
     args: &ContinueArgs,
+    method: JacobianMethod,
     param: ContinuationParam,
     from: f64,
     to: f64,
@@ -194,7 +212,7 @@ fn run_slip(
         h_d: need(args.height, "height", ContinuationParam::HeightD)?,
         v_d: need(args.vel, "vel", ContinuationParam::VelD)?,
     };
-    let mut branch = OrbitBranch::new(p, param, request);
+    let mut branch = OrbitBranch::new(p, param, request).with_jacobian(method);
     // Both ends must be valid: the rules are intervals, so then every
     // value between them is.
     for (flag, value) in [("from", from), ("to", to)] {
@@ -243,18 +261,30 @@ fn run_slip(
 /// The canonical SLIP's fixed-point branch.
 fn run_canonical(
     args: &ContinueArgs,
+    method: JacobianMethod,
     from: f64,
     to: f64,
     settings: &Settings,
 ) -> Result<Continuation, Failure> {
     let p = &args.model_args.params;
-    if p.params.is_some() || !p.sets.is_empty() || args.height.is_some() || args.vel.is_some() {
+    let tolerance = |set: &String| {
+        set.split_once('=')
+            .is_some_and(|(k, _)| matches!(k.trim(), "rtol" | "atol"))
+    };
+    if p.params.is_some()
+        || !p.sets.iter().all(tolerance)
+        || args.height.is_some()
+        || args.vel.is_some()
+    {
         return Err(Failure::Input(
             "--model seyfarth2003 is the published parameter set at the energy of 5 m/s at 1 m: \
-             leave out --params, --set, --height and --vel"
+             leave out --params, --height, --vel and every --set but the integration \
+             tolerances rtol and atol"
                 .into(),
         ));
     }
+    // The tolerances as --set gives them (the rest of the set is the preset's).
+    let tol = crate::cli::params(p)?;
     for (flag, value) in [("from", from), ("to", to)] {
         if !(value > 0.0 && value < 90.0) {
             return Err(Failure::Input(format!(
@@ -263,7 +293,8 @@ fn run_canonical(
             )));
         }
     }
-    let mut branch = CanonicalBranch::new(CanonicalSlip::seyfarth_2003()?);
+    let slip = CanonicalSlip::seyfarth_2003()?.with_tolerances(tol.rtol, tol.atol)?;
+    let mut branch = CanonicalBranch::new(slip).with_jacobian(method);
     let Some(y0) = branch.start(from)? else {
         return Err(Failure::Solve(format!(
             "the canonical SLIP has no fixed point at attack_deg = {from}°: start inside \
