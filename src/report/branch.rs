@@ -99,13 +99,13 @@ impl BranchSummary {
         branch: &Continuation,
     ) -> Self {
         let points: Vec<BranchPoint> = branch
-                .points
-                .iter()
-                .map(|p| BranchPoint {
-                    param: p.lambda(),
-                    info: p.info.clone(),
-                })
-                .collect();
+            .points
+            .iter()
+            .map(|p| BranchPoint {
+                param: p.lambda(),
+                info: p.info.clone(),
+            })
+            .collect();
         let flagged = first_flags(&points);
         let fd_fallback_points = points
             .iter()

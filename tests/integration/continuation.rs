@@ -122,6 +122,8 @@ fn canonical_events_agree_with_the_band_scan() {
         "--to",
         "60",
         "--stop-at-fold",
+        "--jacobian",
+        "fd",
         "--json",
     ]);
     assert_eq!(out.status.code(), Some(0));

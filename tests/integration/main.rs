@@ -19,6 +19,7 @@ mod util;
 mod alloc;
 mod cli;
 mod continuation;
+mod continuation_exact;
 mod controller;
 mod cot;
 mod design;
