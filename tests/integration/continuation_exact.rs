@@ -229,3 +229,71 @@ fn k_branch_points_carry_the_orbit_checks() {
         "{text}"
     );
 }
+
+/// `det(J − I)` by central differences of step `h` in `z` and `xd`.
+fn det_fine(k: f64, z: f64, u: f64, h: f64) -> f64 {
+    let mut m = PoincareMap::new(Params {
+        k,
+        ..Params::pogox()
+    });
+    let mut next = |z: f64, xd: f64| {
+        let r = m.next_apex(Apex { z, xd }, u, 1.1).unwrap();
+        [r.z_next, r.v_next]
+    };
+    let (a, b) = (next(z + h, 0.5), next(z - h, 0.5));
+    let (c, d) = (next(z, 0.5 + h), next(z, 0.5 - h));
+    let j = |p: [f64; 2], m: [f64; 2], i: usize| (p[i] - m[i]) / (2.0 * h);
+    (j(a, b, 0) - 1.0) * (j(c, d, 1) - 1.0) - j(c, d, 0) * j(a, b, 1)
+}
+
+/// Near the fold at 567 N/m the map bends sharply (the ascent thrust about
+/// to saturate): the default difference steps (2e-4) bias `J` by 7e-4 and
+/// put the saddle-node 1.2e-4 N/m off. Where the exact branch puts it,
+/// differences of a 20 times finer step (1e-5: truncation 2.5e-3 × 1/400,
+/// rounding ~1e-6) give `det(J − I)` within 2e-5 of zero; where the
+/// default differences put it, ten times further from zero.
+#[test]
+fn the_exact_saddle_node_is_where_fine_differences_put_it() {
+    let p = Params::pogox();
+    let req = slipsearch::solve::orbit::OrbitRequest { h_d: 1.1, v_d: 0.5 };
+    let mut map = PoincareMap::new(p);
+    let start = slipsearch::solve::orbit::solve(
+        &mut map,
+        req,
+        slipsearch::solve::orbit::Guess::NeutralPoint,
+        &Default::default(),
+    )
+    .unwrap();
+    let sn = |method| {
+        let mut b = slipsearch::solve::continuation::orbit_branch::OrbitBranch::new(
+            p,
+            slipsearch::solve::continuation::ContinuationParam::Key("k"),
+            req,
+        )
+        .with_jacobian(method);
+        let c = continue_branch(
+            &mut b,
+            &[start.z_star, start.u_star],
+            p.k,
+            500.0,
+            &Settings {
+                stop_at_fold: true,
+                ..Settings::default()
+            },
+            |_| {},
+        )
+        .unwrap();
+        let e = c
+            .events
+            .iter()
+            .find(|e| e.kind == EventKind::SaddleNode)
+            .expect("a saddle-node")
+            .clone();
+        assert_eq!(e.point.jacobian, method);
+        det_fine(e.param, e.point.z_star, e.point.u_star, 1e-5)
+    };
+    let exact = sn(JacobianMethod::Exact);
+    let fd = sn(JacobianMethod::Fd);
+    assert!(exact.abs() < 2e-5, "{exact}");
+    assert!(fd.abs() > 10.0 * exact.abs(), "{fd} vs {exact}");
+}

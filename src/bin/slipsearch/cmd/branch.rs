@@ -83,12 +83,13 @@ pub(crate) struct ContinueArgs {
     /// How the corrector's Jacobian, J, A, B, K, the multipliers and the
     /// event tests are computed: exact (variational equations of the step,
     /// exact up to the integration tolerance; a point where their
-    /// integration fails falls back to fd and says so) or fd (central
-    /// differences) [default: exact for seyfarth2003, faster and its
-    /// events ~1e-9° from rtol = 1e-12 against fd's 1.5e-6°; fd for the
-    /// SLIP, whose exact step fails on orbits with the ascent at F_max]
-    #[arg(long = "jacobian", value_enum)]
-    jacobian: Option<Jacobian>,
+    /// integration fails falls back to fd, and the output says so) or fd
+    /// (central differences). Exact is the default here (not for orbit and
+    /// table): measured faster on every branch of the README, and its
+    /// events move ≤ 1e-9° with rtol = 1e-12 where fd's are off by up to
+    /// 1.5e-6° (canonical) and 1.2e-4 N/m (PogoX k-branch).
+    #[arg(long = "jacobian", value_enum, default_value_t = Jacobian::Exact)]
+    jacobian: Jacobian,
     #[command(flatten)]
     model_args: ModelArgs,
 }
@@ -141,9 +142,9 @@ pub(crate) fn run(args: ContinueArgs) -> Result<ExitCode, Failure> {
     };
     let canonical = args.model == Model::Seyfarth2003;
     let param = ContinuationParam::parse(&args.param, canonical)?;
-    let method = match (args.jacobian, canonical) {
-        (Some(Jacobian::Fd), _) | (None, false) => JacobianMethod::Fd,
-        (Some(Jacobian::Exact), _) | (None, true) => JacobianMethod::Exact,
+    let method = match args.jacobian {
+        Jacobian::Fd => JacobianMethod::Fd,
+        Jacobian::Exact => JacobianMethod::Exact,
     };
     let branch = if canonical {
         run_canonical(&args, method, from, to, &settings)?
