@@ -54,6 +54,9 @@ pub struct Flagged {
     pub param: f64,
     /// The point's index.
     pub point: usize,
+    /// The parameter of the point before it, still clear of the kind
+    /// (none when the branch starts flagged): the kind begins between.
+    pub clear: Option<f64>,
 }
 
 /// The first point with each kind of warning, in order along the branch.
@@ -66,6 +69,7 @@ fn first_flags(points: &[BranchPoint]) -> Vec<Flagged> {
                     kind: w.kind(),
                     param: p.param,
                     point: i,
+                    clear: i.checked_sub(1).map(|j| points[j].param),
                 });
             }
         }
@@ -73,19 +77,30 @@ fn first_flags(points: &[BranchPoint]) -> Vec<Flagged> {
     out
 }
 
-/// `"the branch enters flagged territory at k = 1050 (stroke_exceeded);
-/// spurious first at k = 600"`.
+/// `"the branch enters flagged territory at k = 1013.5 (stroke_exceeded;
+/// clear at 1080.2); spurious first at k = 2210.3 (clear at 2100)"`.
 fn flagged_text(param_name: &str, flags: &[Flagged]) -> Option<String> {
     let (first, rest) = flags.split_first()?;
+    let clear = |f: &Flagged| match f.clear {
+        Some(c) => format!(" (clear at {})", short(c)),
+        None => " (the first point)".to_owned(),
+    };
     let mut s = format!(
-        "the branch enters flagged territory at {param_name} = {} ({})",
+        "the branch enters flagged territory at {param_name} = {}: {}{}",
         short(first.param),
-        first.kind
+        first.kind,
+        clear(first)
     );
     for f in rest {
-        let _ = write!(s, "; {} first at {param_name} = {}", f.kind, short(f.param));
+        let _ = write!(
+            s,
+            "; {} first at {param_name} = {}{}",
+            f.kind,
+            short(f.param),
+            clear(f)
+        );
     }
-    s.push_str(" (flagged points are kept: see their warnings)");
+    s.push_str("; flagged points are kept and marked");
     Some(s)
 }
 
