@@ -234,8 +234,7 @@ impl BranchSummary {
                 .iter()
                 .map(|c| c.re.hypot(c.im))
                 .fold(0.0, f64::max);
-            let _ = writeln!(
-                s,
+            let row = format!(
                 "{:>14} {:>10.6} {:>10.6} {:>9} {:>9} {:>9.4}  {:<6}  {}",
                 short(p.param),
                 i.z_star,
@@ -246,6 +245,7 @@ impl BranchSummary {
                 if i.stable { "yes" } else { "no" },
                 warning_kinds(i, ",")
             );
+            let _ = writeln!(s, "{}", row.trim_end());
         }
         let _ = writeln!(s, "events:");
         for e in &self.events {

@@ -19,7 +19,7 @@
 //!
 //! Each point is checked as `slipsearch orbit` checks an orbit, where the
 //! checks apply: the energy `E' − E` of one step within
-//! [`ENERGY_TOL`](crate::solve::orbit::ENERGY_TOL) of `m g l0`
+//! [`ENERGY_TOL`] of `m g l0`
 //! ([`OrbitWarning::EnergyImbalance`]), and the stroke (`s_max = l0`).
 //! There is no requested height, so no fixed point is *spurious* (missing
 //! it): every one is a fixed point of the conservative map, and the branch
