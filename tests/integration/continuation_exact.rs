@@ -297,3 +297,47 @@ fn the_exact_saddle_node_is_where_fine_differences_put_it() {
     assert!(exact.abs() < 2e-5, "{exact}");
     assert!(fd.abs() > 10.0 * exact.abs(), "{fd} vs {exact}");
 }
+
+/// The canonical model takes the integration tolerances and no other key
+/// (exit 2 naming what is allowed); a tolerance outside its rule is
+/// refused by name; a tightened run reports the same fold to 1e-8°.
+#[test]
+fn the_canonical_model_takes_only_the_tolerances() {
+    let base = [
+        "continue",
+        "--model",
+        "seyfarth2003",
+        "--param",
+        "attack_deg",
+        "--from",
+        "68",
+        "--to",
+        "60",
+        "--stop-at-fold",
+    ];
+    let run = |extra: &[&str]| {
+        let mut a = base.to_vec();
+        a.extend_from_slice(extra);
+        slipsearch(&a)
+    };
+    let out = run(&["--set", "k=1000"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("rtol and atol"));
+    let out = run(&["--set", "rtol=2"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("rtol"));
+    let fold = |extra: &[&str]| {
+        let mut a = extra.to_vec();
+        a.push("--json");
+        let out = run(&a);
+        assert!(out.status.success());
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["jacobian"], "exact");
+        v["stop"]["param"].as_f64().unwrap()
+    };
+    let (loose, tight) = (
+        fold(&[]),
+        fold(&["--set", "rtol=1e-12", "--set", "atol=1e-14"]),
+    );
+    assert!((loose - tight).abs() < 1e-8, "{loose} vs {tight}");
+}
