@@ -7,6 +7,9 @@
 //!   [`Sig`]: six significant digits, trailing zeros dropped, so that
 //!   `9.809999999999997e-9` reads `9.81e-9` and `1.7000000000000002` reads
 //!   `1.7`;
+//! * a limit that a value is compared against prints in full beside it, as
+//!   the value does (`apex 0.9446062207327381 m at or below the touchdown
+//!   height 0.9446062207326681 m`): rounded, the two could read the same;
 //! * either way the huge and the tiny are in exponent form, so that `1e300`
 //!   prints as `1e300`, not as 301 digits.
 //!

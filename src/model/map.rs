@@ -47,10 +47,10 @@ pub enum MapError {
     AngleOutOfRange { u: f64 },
     /// The apex is at or below the touchdown height: the foot would start in
     /// the ground (at the apex angle or the touchdown command, the higher).
+    /// Both print in full: they may differ in the last digits only.
     #[error(
-        "apex height {z:?} m is at or below the touchdown height {} m (l0 cos θ at the apex \
-         or at touchdown): the foot would start in the ground",
-        Sig(*z_td)
+        "apex height {z:?} m is at or below the touchdown height {z_td:?} m (l0 cos θ at the apex \
+         or at touchdown): the foot would start in the ground"
     )]
     ApexBelowTouchdown { z: f64, z_td: f64 },
     /// The mass itself reached the ground.

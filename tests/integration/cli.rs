@@ -320,7 +320,7 @@ fn map_apex_below_touchdown_height_is_refused() {
     );
     // The touchdown height it states is l0 cos u = 0.35 cos 0.03 (the leg
     // is vertical at the apex, so the touchdown command is the binding one),
-    // a derived number printed to six significant digits (`number::Sig`).
+    // printed in full beside the apex it is compared with.
     let z_td = 0.35 * 0.03f64.cos();
     let stated: f64 = stderr
         .split("touchdown height ")
@@ -329,10 +329,9 @@ fn map_apex_below_touchdown_height_is_refused() {
         .and_then(|t| t.trim().parse().ok())
         .unwrap_or_else(|| panic!("no touchdown height in {stderr}"));
     assert!(
-        (stated - z_td).abs() <= 5e-7, // half a unit in the sixth digit
+        (stated - z_td).abs() < 1e-12,
         "{stated} vs {z_td}: {stderr}"
     );
-    assert!(stderr.contains("height 0.349843 m"), "{stderr}");
 }
 
 #[test]
