@@ -116,7 +116,35 @@ impl EnergyShaping {
         }
     }
 
-    /// [`EnergyShaping::thrust`] with its gradient, by hand:
+    /// [`EnergyShaping::thrust`] with its gradient: the clamp of
+    /// [`EnergyShaping::free_partials`]. Outside `(F_min, F_max)` the clamp
+    /// holds the thrust and its gradient is zero.
+    #[inline]
+    pub fn thrust_partials(&self, z: f64, zd: f64, cos_theta: f64, f_ref: f64) -> ThrustPartials {
+        let free = self.free_partials(z, zd, cos_theta, f_ref);
+        let f_free = free.f;
+        // The clamp of `thrust`, on the same minimiser.
+        let f = if f_free < self.f_min {
+            self.f_min
+        } else if f_free > self.f_max {
+            self.f_max
+        } else {
+            f_free
+        };
+        if f_free > self.f_min && f_free < self.f_max {
+            free
+        } else {
+            ThrustPartials {
+                f,
+                dz: 0.0,
+                dzd: 0.0,
+                dcos: 0.0,
+            }
+        }
+    }
+
+    /// The QP's minimiser before the clamp and its gradient, by hand (the
+    /// smooth branch `Free` of the thrust, also past its bounds):
     ///
     /// ```text
     /// F = N/D,  N = p F_ref + a b,  D = p + a²
@@ -126,33 +154,20 @@ impl EnergyShaping {
     /// η_z = m g_e,  η_zd = m zd
     /// ```
     ///
-    /// Outside `(F_min, F_max)` the clamp holds the thrust and its gradient
-    /// is zero.
+    /// Where `p + A_clf² = 0` the minimiser is `F_ref`, with a zero gradient.
     #[inline]
-    pub fn thrust_partials(&self, z: f64, zd: f64, cos_theta: f64, f_ref: f64) -> ThrustPartials {
+    pub fn free_partials(&self, z: f64, zd: f64, cos_theta: f64, f_ref: f64) -> ThrustPartials {
         let c = self.constraint(z, zd, cos_theta);
         let den = self.p + c.a * c.a;
-        let f_free = if den > 0.0 {
-            (self.p * f_ref + c.a * c.b) / den
-        } else {
-            f_ref
-        };
-        // The clamp of `thrust`, on the same minimiser.
-        let f = if f_free < self.f_min {
-            self.f_min
-        } else if f_free > self.f_max {
-            self.f_max
-        } else {
-            f_free
-        };
-        if !(f_free > self.f_min && f_free < self.f_max && den > 0.0) {
+        if den <= 0.0 {
             return ThrustPartials {
-                f,
+                f: f_ref,
                 dz: 0.0,
                 dzd: 0.0,
                 dcos: 0.0,
             };
         }
+        let f_free = (self.p * f_ref + c.a * c.b) / den;
         let eta = self.energy(z, zd) - self.e_d;
         let (eta_z, eta_zd) = (self.m * self.g_e, self.m * zd);
         let a_eta = 2.0 * zd * cos_theta;
@@ -165,7 +180,7 @@ impl EnergyShaping {
         let wa = (c.b - 2.0 * c.a * f_free) / den;
         let wb = c.a / den;
         ThrustPartials {
-            f,
+            f: f_free,
             dz: wa * da_z + wb * db_z,
             dzd: wa * da_zd + wb * db_zd,
             dcos: wa * da_c,

@@ -31,6 +31,11 @@ impl Dopri5 {
         &self.opts
     }
 
+    /// The options in use, to change between calls.
+    pub fn options_mut(&mut self) -> &mut Options {
+        &mut self.opts
+    }
+
     /// Work done since construction or the last reset.
     pub fn stats(&self) -> Stats {
         self.stats
@@ -56,6 +61,27 @@ impl Dopri5 {
         S: System<N>,
         O: Observer<N> + ?Sized,
     {
+        self.solve_from(sys, t0, y0, span, None, observer)
+    }
+
+    /// [`Dopri5::solve`] starting with the step `h0` (s) instead of the
+    /// estimated initial step, e.g. the [`Outcome::h_next`] of the call that
+    /// integrated up to `t0`, when the integration goes on across a point
+    /// where only the slope's derivatives jump (a thrust switch). `None`, or
+    /// a step that is not a positive number, estimates it.
+    pub fn solve_from<const N: usize, S, O>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        y0: State<N>,
+        span: Span<'_>,
+        h0: Option<f64>,
+        observer: &mut O,
+    ) -> Result<Outcome<N>, IntegrateError>
+    where
+        S: System<N>,
+        O: Observer<N> + ?Sized,
+    {
         let specs = sys.events();
         if specs.len() > MAX_EVENTS {
             return Err(IntegrateError::TooManyEvents { count: specs.len() });
@@ -68,6 +94,7 @@ impl Dopri5 {
                 stop: Stop::End,
                 t,
                 y,
+                h_next: h0.unwrap_or(f64::NAN),
             });
         }
         let mut f = State::<N>::zeros();
@@ -83,7 +110,10 @@ impl Dopri5 {
             .copied()
             .filter(move |&b| b > t0)
             .peekable();
-        let mut h = self.initial_step(sys, t, &y, &f, span.h_max)?;
+        let mut h = match h0 {
+            Some(h) if h > 0.0 && h.is_finite() => h.min(span.h_max),
+            _ => self.initial_step(sys, t, &y, &f, span.h_max)?,
+        };
         let mut ctl = PiControl::dopri5();
         let mut steps = 0usize;
         loop {
@@ -112,6 +142,7 @@ impl Dopri5 {
                     stop: Stop::End,
                     t,
                     y,
+                    h_next: h,
                 });
             }
             h = h.min(span.h_max);
@@ -166,6 +197,7 @@ impl Dopri5 {
                     stop: Stop::Event(index),
                     t: te,
                     y: ye,
+                    h_next,
                 });
             }
             observer.step(&step);
@@ -178,6 +210,7 @@ impl Dopri5 {
                         stop: Stop::End,
                         t,
                         y,
+                        h_next,
                     });
                 }
                 bp.next();

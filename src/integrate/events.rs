@@ -9,6 +9,10 @@ pub enum Direction {
     Falling,
     /// Either way.
     Either,
+    /// From zero or positive to negative: the guard `g ≥ 0` of a region the
+    /// system must not leave, which fires even when the integration starts
+    /// on the region's boundary (a thrust branch entered at its bound).
+    Leaving,
 }
 
 impl Direction {
@@ -20,6 +24,7 @@ impl Direction {
             Direction::Rising => a < 0.0 && b >= 0.0,
             Direction::Falling => a > 0.0 && b <= 0.0,
             Direction::Either => (a < 0.0 && b >= 0.0) || (a > 0.0 && b <= 0.0),
+            Direction::Leaving => a >= 0.0 && b < 0.0,
         }
     }
 }
@@ -77,6 +82,7 @@ impl EventSpec {
         let rising = a < 0.0 && b < 0.0 && -a.max(b) <= sag;
         match self.direction {
             Direction::Falling => falling,
+            Direction::Leaving => a >= 0.0 && b >= 0.0 && a.min(b) <= sag,
             Direction::Rising => rising,
             Direction::Either => falling || rising,
         }
@@ -174,5 +180,10 @@ mod tests {
         assert!(Direction::Rising.crosses(-1.0, 0.0));
         assert!(Direction::Either.crosses(-1.0, 1.0));
         assert!(Direction::Either.crosses(1.0, -1.0));
+        assert!(Direction::Leaving.crosses(0.0, -1e-300));
+        assert!(Direction::Leaving.crosses(1.0, -1.0));
+        assert!(!Direction::Leaving.crosses(0.0, 0.0));
+        assert!(!Direction::Leaving.crosses(-1.0, -2.0));
+        assert!(!Direction::Leaving.crosses(-1.0, 1.0));
     }
 }

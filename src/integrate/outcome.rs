@@ -35,6 +35,10 @@ pub struct Outcome<const N: usize> {
     pub t: f64,
     /// State at `t`.
     pub y: State<N>,
+    /// The step the control proposed next (s), for an integration that goes
+    /// on from here ([`Dopri5::solve_from`](super::Dopri5::solve_from)); NaN
+    /// when no step was taken.
+    pub h_next: f64,
 }
 
 /// Work counters, accumulated over calls until [`Dopri5::reset_stats`](super::Dopri5::reset_stats).

@@ -8,12 +8,11 @@
 //! stance and ascent through the one integrator, the phases handing the
 //! state on at their events. Time starts at 0 at apex `k`, `x` at 0.
 
-use crate::integrate::{
-    Dopri5, IntegrateError, Observer, Options, Span, State, Step, Stop, System,
-};
+use crate::integrate::{Dopri5, IntegrateError, Observer, Options, Span, State, Step, Stop};
 use crate::model::phases::{
     ix, Flight, LegSwing, Phase, Stance, GROUND, N, N_MECHANICS, PEAK_COMPRESSION,
 };
+use crate::model::switching::{integrate_flight, OnChatter};
 use crate::number::Sig;
 use crate::params::Params;
 use crate::ErrorClass;
@@ -22,9 +21,11 @@ use serde::Serialize;
 /// A phase that runs longer than this has failed (docs/model.md §3) (s).
 pub const PHASE_TIMEOUT: f64 = 10.0;
 
-/// Largest integration step in flight (s). Guards are sampled four times per
-/// step, so a touchdown guard that dips below zero and back for longer than
-/// 5 ms inside one step is still caught.
+/// Largest integration step in ascent (s) when `F_max ≥ m g`, where the
+/// thrust can lift the body again and the apex guard `zd` need not be
+/// monotone. Descent takes no cap (its touchdown guard's curvature bound
+/// searches every step where a crossing could hide), nor does ascent with
+/// `F_max < m g` (see `model::switching`).
 pub const FLIGHT_H_MAX: f64 = 0.02;
 
 /// An apex state: height and horizontal velocity (`zd = 0`; `x` is cyclic).
@@ -266,8 +267,10 @@ impl<const M: usize, R: Recorder> Observer<M> for Peaks<'_, Flight, R> {
             // The thrust at the step's end is the impulse's slope there
             // (the FSAL evaluation), no extra work; at an event inside the
             // step it is evaluated there.
+            // (The slope is the branch's thrust, which past a switch may
+            // overshoot its bound by the event tolerance: clamped.)
             let f = match step.slope_end() {
-                Some(slope) => slope[ix::IMPULSE],
+                Some(slope) => slope[ix::IMPULSE].min(self.sys.energy.f_max),
                 None => self.sys.thrust(step.t1(), step.y1()),
             };
             self.peak_thrust = self.peak_thrust.max(f);
@@ -387,7 +390,15 @@ impl PoincareMap {
             min_length: f64::INFINITY,
             rec: &mut *rec,
         };
-        let (t_td, y_td) = self.phase(&descent, 0.0, y, leg.end(), FLIGHT_H_MAX, &mut peaks)?;
+        let (t_td, y_td) = integrate_flight(
+            &mut self.integrator,
+            &descent,
+            0.0,
+            y,
+            leg.end(),
+            OnChatter::Clamp,
+            &mut peaks,
+        )?;
         let mut peak_thrust = peaks.peak_thrust;
         let theta_td = leg.angle(t_td);
 
@@ -400,7 +411,7 @@ impl PoincareMap {
             min_length: stance.leg(&y_td).length,
             rec: &mut *rec,
         };
-        let (t_lo, y_lo) = self.phase(&stance, t_td, y_td, None, f64::INFINITY, &mut peaks)?;
+        let (t_lo, y_lo) = self.stance(&stance, t_td, y_td, &mut peaks)?;
         let min_length = peaks.min_length;
         let leg_lo = stance.leg(&y_lo);
         let theta_lo = stance.angle(&y_lo);
@@ -418,7 +429,15 @@ impl PoincareMap {
             min_length: f64::INFINITY,
             rec: &mut *rec,
         };
-        let (t_ap, y_ap) = self.phase(&ascent, t_lo, y_lo, leg.end(), FLIGHT_H_MAX, &mut peaks)?;
+        let (t_ap, y_ap) = integrate_flight(
+            &mut self.integrator,
+            &ascent,
+            t_lo,
+            y_lo,
+            leg.end(),
+            OnChatter::Clamp,
+            &mut peaks,
+        )?;
         peak_thrust = peak_thrust.max(peaks.peak_thrust).max(p.f_min);
 
         let max_compression = p.l0 - min_length;
@@ -454,26 +473,22 @@ impl PoincareMap {
         })
     }
 
-    /// Integrates one phase from `(t0, y0)` to its transition event.
-    fn phase<const M: usize, S, O>(
+    /// Integrates stance from `(t0, y0)` to liftoff.
+    fn stance<const M: usize, O>(
         &mut self,
-        sys: &S,
+        sys: &Stance,
         t0: f64,
         y0: State<M>,
-        swing_end: Option<f64>,
-        h_max: f64,
         observer: &mut O,
     ) -> Result<(f64, State<M>), MapError>
     where
-        S: System<M> + PhaseOf,
         O: Observer<M>,
     {
-        let phase = sys.phase();
-        let bp = swing_end.map(|t| [t]);
+        let phase = Phase::Stance;
         let span = Span {
             t_end: t0 + PHASE_TIMEOUT,
-            breakpoints: bp.as_ref().map_or(&[], |b| &b[..]),
-            h_max,
+            breakpoints: &[],
+            h_max: f64::INFINITY,
         };
         let out = self
             .integrator
@@ -484,22 +499,5 @@ impl PoincareMap {
             Stop::Event(_) => Ok((out.t, out.y)),
             Stop::End => Err(MapError::PhaseTimeout { phase }),
         }
-    }
-}
-
-/// Which phase a system integrates (for error reports).
-trait PhaseOf {
-    fn phase(&self) -> Phase;
-}
-
-impl PhaseOf for Flight {
-    fn phase(&self) -> Phase {
-        self.phase
-    }
-}
-
-impl PhaseOf for Stance {
-    fn phase(&self) -> Phase {
-        Phase::Stance
     }
 }

@@ -116,13 +116,59 @@ pub struct Flight {
     /// ```
     ///
     /// so that steps where it could cross unseen are searched inside.
-    events: [EventSpec; 1],
+    /// Where `F_min < F_max` two more guards end the [`ThrustBranch`].
+    events: [EventSpec; 3],
+    /// Whether `F_min < F_max`.
+    switching: bool,
     /// The bound once the leg holds its angle: `g + F_max/m` (m/s²).
     held_curvature: f64,
+    /// The smooth piece of the clamped thrust this system integrates.
+    pub branch: ThrustBranch,
 }
 
+/// One smooth piece of the clamped QP thrust `clamp(F_free, F_min, F_max)`
+/// (docs/model.md §3): a [`Flight`] integrates one of them, and its switch
+/// guards stop the integration where the minimiser `F_free` leaves it, so
+/// that no step straddles the kink of the clamp.
+///
+/// ```text
+/// branch   thrust               stays while              guards (≥ 0 inside, fire below 0)
+/// Free     F_free               F_min ≤ F_free ≤ F_max   F_free − F_min,  F_max − F_free
+/// AtMin    F_min                F_free ≤ F_min           F_min − F_free
+/// AtMax    F_max                F_free ≥ F_max           F_free − F_max
+/// Clamped  clamp(F_free, ..)    always                   none (steps may straddle a kink)
+/// ```
+///
+/// The guards fire on leaving the branch's side *from* zero as well
+/// ([`Direction::Leaving`]): a branch entered exactly at its bound (the event
+/// time is the end of the bracket past the crossing, where the guard may be
+/// exactly zero) still ends where the minimiser turns back. With
+/// `F_min = F_max` the thrust is that constant and nothing switches.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ThrustBranch {
+    /// The QP's minimiser, inside the bounds.
+    Free,
+    /// Held at `F_min`.
+    AtMin,
+    /// Held at `F_max`.
+    AtMax,
+    /// The clamp itself, kinks included, and no switch guards: what
+    /// [`Flight::new`] integrates until a branch is chosen with
+    /// [`Flight::on_branch_at`].
+    Clamped,
+}
+
+/// The guard index where the thrust leaves its branch through `F_min`.
+pub const SWITCH_MIN: usize = 1;
+/// The guard index where the thrust leaves its branch through `F_max`.
+pub const SWITCH_MAX: usize = 2;
+
+/// The thrust-switch guards: terminal, checked at step ends (the
+/// minimiser's curvature has no cheap bound).
+const SWITCH: EventSpec = EventSpec::terminal(Direction::Leaving);
+
 /// The guard of ascent: apex, `zd` falling.
-const ASCENT_EVENTS: [EventSpec; 1] = [EventSpec::terminal(Direction::Falling)];
+const ASCENT_EVENT: EventSpec = EventSpec::terminal(Direction::Falling);
 
 /// The guard index of the phase's own transition (touchdown, apex, liftoff).
 pub const TRANSITION: usize = 0;
@@ -139,29 +185,106 @@ impl Flight {
         let held = params.g + params.f_max / params.m;
         let (rate, accel) = leg.rate_bounds();
         let swinging = held + params.l0 * (rate * rate + accel);
-        let events = match phase {
-            Phase::Ascent => ASCENT_EVENTS,
-            _ => [EventSpec::terminal(Direction::Falling).sampled(swinging)],
+        let own = match phase {
+            Phase::Ascent => ASCENT_EVENT,
+            _ => EventSpec::terminal(Direction::Falling).sampled(swinging),
         };
+        let energy = energy_shaping(params, h_d);
         Flight {
             phase,
             leg,
-            events,
+            events: [own, SWITCH, SWITCH],
+            switching: energy.f_min < energy.f_max,
             held_curvature: held,
-            energy: energy_shaping(params, h_d),
+            energy,
             inv_m: 1.0 / params.m,
             g: params.g,
             l0: params.l0,
             z_g,
+            branch: ThrustBranch::Clamped,
         }
     }
 
-    /// The thrust (N) at time `t` in state `y`.
+    /// The thrust (N) at time `t` in state `y`: the clamped QP thrust,
+    /// whatever the branch.
     #[inline]
     pub fn thrust<const M: usize>(&self, t: f64, y: &State<M>) -> f64 {
         let (_, c) = self.leg.sin_cos(t);
         self.energy
             .thrust(y[ix::Z], y[ix::ZD], c, self.energy.f_min)
+    }
+
+    /// The QP's minimiser before the clamp (N) at time `t` in state `y`.
+    #[inline]
+    pub fn free_thrust<const M: usize>(&self, t: f64, y: &State<M>) -> f64 {
+        let (_, c) = self.leg.sin_cos(t);
+        let e = &self.energy;
+        e.unclamped_thrust(y[ix::Z], y[ix::ZD], c, e.f_min)
+    }
+
+    /// Gravity `g` (m/s²).
+    pub fn gravity(&self) -> f64 {
+        self.g
+    }
+
+    /// Whether the thrust can switch between branches (`F_min < F_max`).
+    pub fn switches(&self) -> bool {
+        self.switching
+    }
+
+    /// The same phase on the branch the thrust is on at `(t, y)`: `AtMin`
+    /// below `F_min` (and always when `F_min = F_max`), `AtMax` above
+    /// `F_max`, `Free` within the bounds.
+    pub fn on_branch_at<const M: usize>(self, t: f64, y: &State<M>) -> Flight {
+        let branch = if !self.switches() {
+            ThrustBranch::AtMin
+        } else {
+            let f = self.free_thrust(t, y);
+            if f < self.energy.f_min {
+                ThrustBranch::AtMin
+            } else if f > self.energy.f_max {
+                ThrustBranch::AtMax
+            } else {
+                ThrustBranch::Free
+            }
+        };
+        Flight { branch, ..self }
+    }
+
+    /// The branch entered when switch guard `index` ([`SWITCH_MIN`] or
+    /// [`SWITCH_MAX`]) fires on this one. Decided by the event, not by the
+    /// minimiser's value there, which may sit exactly on the bound.
+    pub fn after_switch(self, index: usize) -> Flight {
+        let branch = match (self.branch, index) {
+            (ThrustBranch::Free, SWITCH_MIN) => ThrustBranch::AtMin,
+            (ThrustBranch::Free, _) => ThrustBranch::AtMax,
+            (ThrustBranch::AtMin | ThrustBranch::AtMax, _) => ThrustBranch::Free,
+            (ThrustBranch::Clamped, _) => ThrustBranch::Clamped,
+        };
+        Flight { branch, ..self }
+    }
+
+    /// The thrust of the branch (N) with leg cosine `c`.
+    #[inline]
+    fn branch_thrust(&self, z: f64, zd: f64, c: f64) -> f64 {
+        let e = &self.energy;
+        match self.branch {
+            ThrustBranch::Free => e.unclamped_thrust(z, zd, c, e.f_min),
+            ThrustBranch::AtMin => e.f_min,
+            ThrustBranch::AtMax => e.f_max,
+            ThrustBranch::Clamped => e.thrust(z, zd, c, e.f_min),
+        }
+    }
+
+    /// How many guards are watched: the phase's own, and the two switches
+    /// on a smooth branch of a thrust that can switch.
+    #[inline]
+    fn n_events(&self) -> usize {
+        if self.switching && self.branch != ThrustBranch::Clamped {
+            3
+        } else {
+            1
+        }
     }
 }
 
@@ -201,7 +324,7 @@ impl<const M: usize> System<M> for Flight {
     fn rhs(&self, t: f64, y: &State<M>, dy: &mut State<M>) {
         let (s, c) = self.leg.sin_cos(t);
         let (xd, zd) = (y[ix::XD], y[ix::ZD]);
-        let f = self.energy.thrust(y[ix::Z], zd, c, self.energy.f_min);
+        let f = self.branch_thrust(y[ix::Z], zd, c);
         dy[ix::X] = xd;
         dy[ix::Z] = zd;
         let a = f * self.inv_m;
@@ -211,7 +334,7 @@ impl<const M: usize> System<M> for Flight {
     }
 
     fn events(&self) -> &[EventSpec] {
-        &self.events
+        &self.events[..self.n_events()]
     }
 
     fn curvature(&self, index: usize, ta: f64, _tb: f64) -> f64 {
@@ -226,10 +349,21 @@ impl<const M: usize> System<M> for Flight {
 
     #[inline]
     fn guards(&self, t: f64, y: &State<M>, g: &mut [f64; MAX_EVENTS]) {
+        let (_, c) = self.leg.sin_cos(t);
         g[TRANSITION] = match self.phase {
             Phase::Ascent => y[ix::ZD],
-            _ => y[ix::Z] - self.l0 * self.leg.sin_cos(t).1 - self.z_g,
+            _ => y[ix::Z] - self.l0 * c - self.z_g,
         };
+        if self.n_events() > 1 {
+            let e = &self.energy;
+            let free = e.unclamped_thrust(y[ix::Z], y[ix::ZD], c, e.f_min);
+            (g[SWITCH_MIN], g[SWITCH_MAX]) = match self.branch {
+                ThrustBranch::Free => (free - e.f_min, e.f_max - free),
+                ThrustBranch::AtMin => (e.f_min - free, 1.0),
+                ThrustBranch::AtMax => (1.0, free - e.f_max),
+                ThrustBranch::Clamped => (1.0, 1.0),
+            };
+        }
     }
 }
 

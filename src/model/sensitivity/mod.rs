@@ -35,9 +35,10 @@ mod systems;
 pub use systems::{phi, read_phi, FlightVar, Mat, Row, StanceVar, SwingSens, NP, NV};
 
 use crate::controller::swing::Swing;
-use crate::integrate::{Dopri5, Options, Span, State, Stop, System, MAX_EVENTS};
-use crate::model::map::{check_step, Apex, MapError, PoincareMap, FLIGHT_H_MAX, PHASE_TIMEOUT};
-use crate::model::phases::{ix, Flight, LegSwing, Phase, Stance, GROUND, TRANSITION};
+use crate::integrate::{Dopri5, Options, Span, State, Stop};
+use crate::model::map::{check_step, Apex, MapError, PoincareMap, PHASE_TIMEOUT};
+use crate::model::phases::{ix, Flight, LegSwing, Phase, Stance, GROUND};
+use crate::model::switching::{integrate_flight, OnChatter};
 use crate::params::Params;
 
 /// Most thrust-saturation switches one flight phase may stop at; a
@@ -170,47 +171,27 @@ impl Exact {
     }
 
     /// One flight phase from `(t0, y0)` to its own event, stopping at every
-    /// thrust switch and at the swing's end.
+    /// thrust switch (the map's own mechanism, `model::switching`) and at
+    /// the swing's end.
     fn flight(
         &mut self,
         sys: &FlightVar,
         t0: f64,
         y0: State<NV>,
     ) -> Result<(f64, State<NV>), MapError> {
-        let phase = sys.flight.phase;
         let swing_end = match self.p.swing {
             Swing::Bezier => Some(sys.flight.leg.nominal_end()),
             Swing::Hold => None,
         };
-        let (mut t, mut y) = (t0, y0);
-        for _ in 0..=MAX_SWITCHES {
-            let bp = swing_end.filter(|&b| b > t).map(|b| [b]);
-            let span = Span {
-                t_end: t0 + PHASE_TIMEOUT,
-                breakpoints: bp.as_ref().map_or(&[], |b| &b[..]),
-                h_max: FLIGHT_H_MAX,
-            };
-            let out = self
-                .integrator
-                .solve(sys, t, y, span, &mut ())
-                .map_err(|source| MapError::Integrate { phase, source })?;
-            match out.stop {
-                Stop::Event(TRANSITION) => return Ok((out.t, out.y)),
-                Stop::Event(_) => {
-                    (t, y) = (out.t, out.y);
-                    // A switch found on the far side of the phase's own
-                    // event (they can coincide at the apex, where the QP
-                    // thrust meets F_min) ends the phase here.
-                    let mut g = [0.0; MAX_EVENTS];
-                    sys.guards(t, &y, &mut g);
-                    if g[TRANSITION] <= 0.0 {
-                        return Ok((t, y));
-                    }
-                }
-                Stop::End => return Err(MapError::PhaseTimeout { phase }),
-            }
-        }
-        Err(MapError::SwitchChatter { phase, t })
+        integrate_flight(
+            &mut self.integrator,
+            sys,
+            t0,
+            y0,
+            swing_end,
+            OnChatter::Fail,
+            &mut (),
+        )
     }
 
     /// Descent from the apex to touchdown, and the touchdown's saltation.

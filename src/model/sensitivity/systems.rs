@@ -12,8 +12,9 @@
 
 use crate::controller::energy::ThrustPartials;
 use crate::controller::swing::LegSwing;
-use crate::integrate::{Direction, EventSpec, State, System, MAX_EVENTS};
-use crate::model::phases::{ix, Flight, Stance, TRANSITION};
+use crate::integrate::{EventSpec, State, System, MAX_EVENTS};
+use crate::model::phases::{ix, Flight, Stance, ThrustBranch};
+use crate::model::switching::Branched;
 use crate::params::Params;
 
 /// Inputs the sensitivities are taken to: `(z0, xd0, u)`.
@@ -83,22 +84,16 @@ impl SwingSens {
     }
 }
 
-/// Guard index of the thrust's QP minimiser crossing `F_min`.
-pub const SWITCH_MIN: usize = 1;
-/// Guard index of the thrust's QP minimiser crossing `F_max`.
-pub const SWITCH_MAX: usize = 2;
-
-/// A flight phase with its variational equations. Besides the phase's own
-/// guard it stops where the QP thrust enters or leaves a bound, where the
-/// right-hand side's slope jumps.
+/// A flight phase with its variational equations, on one branch of the
+/// thrust ([`ThrustBranch`](crate::model::phases::ThrustBranch)): the
+/// phase's own guards and switch guards, so that it stops where the QP
+/// thrust enters or leaves a bound, where the right-hand side's slope jumps.
 #[derive(Clone, Copy, Debug)]
 pub struct FlightVar {
     /// The phase.
     pub flight: Flight,
     /// Its swing's sensitivities.
     pub sens: SwingSens,
-    events: [EventSpec; 3],
-    n_events: usize,
     inv_m: f64,
     g: f64,
 }
@@ -107,26 +102,34 @@ impl FlightVar {
     /// `flight` of the model `p`, its swing's constants with sensitivities
     /// `sens`.
     pub fn new(p: &Params, flight: Flight, sens: SwingSens) -> FlightVar {
-        let own = <Flight as System<NV>>::events(&flight)[TRANSITION];
-        let switch = EventSpec::terminal(Direction::Either);
-        // With F_min = F_max the thrust never leaves the bound.
-        let n_events = if p.f_min < p.f_max { 3 } else { 1 };
         FlightVar {
             flight,
             sens,
-            events: [own, switch, switch],
-            n_events,
             inv_m: 1.0 / p.m,
             g: p.g,
         }
     }
 
-    /// The thrust and its gradient at `(t, y)` with the leg's `(sin, cos)`.
+    /// The thrust of the branch and its gradient at `(t, y)` with the
+    /// leg's `(sin, cos)`.
     #[inline]
     fn thrust(&self, t: f64, y: &State<NV>) -> (f64, f64, ThrustPartials) {
         let (s, c) = self.flight.leg.sin_cos(t);
         let e = &self.flight.energy;
-        (s, c, e.thrust_partials(y[ix::Z], y[ix::ZD], c, e.f_min))
+        let held = |f: f64| ThrustPartials {
+            f,
+            dz: 0.0,
+            dzd: 0.0,
+            dcos: 0.0,
+        };
+        let (z, zd) = (y[ix::Z], y[ix::ZD]);
+        let tp = match self.flight.branch {
+            ThrustBranch::Free => e.free_partials(z, zd, c, e.f_min),
+            ThrustBranch::AtMin => held(e.f_min),
+            ThrustBranch::AtMax => held(e.f_max),
+            ThrustBranch::Clamped => e.thrust_partials(z, zd, c, e.f_min),
+        };
+        (s, c, tp)
     }
 
     /// The mechanical slope `f(t, y)`.
@@ -134,6 +137,15 @@ impl FlightVar {
         let (s, c, tp) = self.thrust(t, y);
         let a = tp.f * self.inv_m;
         [y[ix::XD], y[ix::ZD], -a * s, a * c - self.g]
+    }
+}
+
+impl Branched<NV> for FlightVar {
+    fn flight(&self) -> &Flight {
+        &self.flight
+    }
+    fn with_flight(&self, flight: Flight) -> FlightVar {
+        FlightVar { flight, ..*self }
     }
 }
 
@@ -163,27 +175,16 @@ impl System<NV> for FlightVar {
     }
 
     fn events(&self) -> &[EventSpec] {
-        &self.events[..self.n_events]
+        <Flight as System<NV>>::events(&self.flight)
     }
 
     fn curvature(&self, index: usize, ta: f64, tb: f64) -> f64 {
-        if index == TRANSITION {
-            <Flight as System<NV>>::curvature(&self.flight, index, ta, tb)
-        } else {
-            0.0
-        }
+        <Flight as System<NV>>::curvature(&self.flight, index, ta, tb)
     }
 
     #[inline]
     fn guards(&self, t: f64, y: &State<NV>, g: &mut [f64; MAX_EVENTS]) {
         <Flight as System<NV>>::guards(&self.flight, t, y, g);
-        if self.n_events > 1 {
-            let (_, c) = self.flight.leg.sin_cos(t);
-            let e = &self.flight.energy;
-            let free = e.unclamped_thrust(y[ix::Z], y[ix::ZD], c, e.f_min);
-            g[SWITCH_MIN] = free - e.f_min;
-            g[SWITCH_MAX] = free - e.f_max;
-        }
     }
 }
 

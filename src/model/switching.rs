@@ -1,0 +1,158 @@
+//! One flight phase integrated branch by branch of the clamped thrust
+//! (docs/model.md §3): the one mechanism the map, the trajectory sampler
+//! and the exact derivative share.
+//!
+//! The QP thrust `clamp(F_free, F_min, F_max)` is continuous, but its slope
+//! jumps where the minimiser `F_free` meets a bound. A step across such a
+//! kink costs the error control rejections and small steps; so each call of
+//! the integrator integrates one smooth [`ThrustBranch`], its switch guards
+//! stop it where the minimiser leaves the branch, and the next call goes on
+//! on the next branch with the step the control had reached (the state and
+//! the slope are continuous there, so nothing else changes).
+//!
+//! Step caps: in descent none — the touchdown guard's curvature bound
+//! (`Flight`'s `g + F_max/m + l0 (θ̇² + |θ̈|)`) makes the integrator search
+//! every step where a crossing could hide. In ascent the apex guard `zd`
+//! carries no bound; while `F_max < m g` it is strictly decreasing
+//! (`zdd = F_t cos θ/m − g ≤ F_max/m − g < 0`), so its one crossing shows at
+//! the end of the first step past it and no cap is needed; otherwise the
+//! thrust can lift the body again and steps keep the cap
+//! [`FLIGHT_H_MAX`].
+
+use crate::integrate::{Dopri5, Observer, Span, State, Stop, System, MAX_EVENTS};
+use crate::model::map::{MapError, FLIGHT_H_MAX, PHASE_TIMEOUT};
+use crate::model::phases::{Flight, Phase, ThrustBranch, TRANSITION};
+use crate::model::sensitivity::MAX_SWITCHES;
+
+/// A flight system that can be put on another thrust branch (the phase
+/// itself, or the phase with its variational equations).
+pub(crate) trait Branched<const M: usize>: System<M> + Sized {
+    /// The flight phase.
+    fn flight(&self) -> &Flight;
+    /// The same system integrating `flight` (another branch of it).
+    fn with_flight(&self, flight: Flight) -> Self;
+}
+
+impl<const M: usize> Branched<M> for Flight {
+    fn flight(&self) -> &Flight {
+        self
+    }
+    fn with_flight(&self, flight: Flight) -> Flight {
+        flight
+    }
+}
+
+/// What to do when the thrust switches more than [`MAX_SWITCHES`] times in
+/// one phase.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum OnChatter {
+    /// Integrate the rest of the phase on the clamp itself, kinks included
+    /// (the map: correct, only slower).
+    Clamp,
+    /// Fail with [`MapError::SwitchChatter`] (the exact derivative, which
+    /// must stop at every switch).
+    Fail,
+}
+
+/// The relative tolerance of ascent, as a fraction of the map's. The next
+/// apex is read off the end of ascent with no later phase to damp its
+/// error, and without the step caps and clamp kinks that used to hold its
+/// steps short, ascent at the map's own `rtol` left `z'` 2.6e-9 off the
+/// same map at `rtol = 1e-13` at the nominal orbit. Measured there
+/// (`cargo run --release --example map_work`, evaluations / `Δz'`):
+///
+/// ```text
+/// fraction   1: 1535 / −2.6e-9   0.7: 1589 / −1.2e-9   0.5: 1643 / −5.8e-10
+/// ```
+pub(crate) const ASCENT_RTOL: f64 = 0.7;
+
+/// The largest step of a flight phase (s): see the module doc.
+pub(crate) fn flight_h_max(flight: &Flight) -> f64 {
+    let e = &flight.energy;
+    let weight = e.m * flight.gravity();
+    match flight.phase {
+        Phase::Ascent if e.f_max >= weight => FLIGHT_H_MAX,
+        _ => f64::INFINITY,
+    }
+}
+
+/// Integrates the flight `sys` from `(t0, y0)` to its own event, branch by
+/// branch of the thrust, stepping exactly onto `swing_end`; accepted steps
+/// go to `observer`. Returns the event's time and state.
+pub(crate) fn integrate_flight<const M: usize, S, O>(
+    integrator: &mut Dopri5,
+    sys: &S,
+    t0: f64,
+    y0: State<M>,
+    swing_end: Option<f64>,
+    on_chatter: OnChatter,
+    observer: &mut O,
+) -> Result<(f64, State<M>), MapError>
+where
+    S: Branched<M>,
+    O: Observer<M>,
+{
+    // The ascent at a tighter relative tolerance: see ASCENT_RTOL.
+    let rtol = integrator.options().rtol;
+    if sys.flight().phase == Phase::Ascent {
+        integrator.options_mut().rtol = rtol * ASCENT_RTOL;
+    }
+    let out = branch_by_branch(integrator, sys, t0, y0, swing_end, on_chatter, observer);
+    integrator.options_mut().rtol = rtol;
+    out
+}
+
+fn branch_by_branch<const M: usize, S, O>(
+    integrator: &mut Dopri5,
+    sys: &S,
+    t0: f64,
+    y0: State<M>,
+    swing_end: Option<f64>,
+    on_chatter: OnChatter,
+    observer: &mut O,
+) -> Result<(f64, State<M>), MapError>
+where
+    S: Branched<M>,
+    O: Observer<M>,
+{
+    let phase = sys.flight().phase;
+    let h_max = flight_h_max(sys.flight());
+    let mut flight = sys.flight().on_branch_at(t0, &y0);
+    let (mut t, mut y, mut h0) = (t0, y0, None);
+    let mut switches = 0;
+    loop {
+        if switches > MAX_SWITCHES {
+            match on_chatter {
+                OnChatter::Fail => return Err(MapError::SwitchChatter { phase, t }),
+                OnChatter::Clamp => flight.branch = ThrustBranch::Clamped,
+            }
+        }
+        let on = sys.with_flight(flight);
+        let bp = swing_end.filter(|&b| b > t).map(|b| [b]);
+        let span = Span {
+            t_end: t0 + PHASE_TIMEOUT,
+            breakpoints: bp.as_ref().map_or(&[], |b| &b[..]),
+            h_max,
+        };
+        let out = integrator
+            .solve_from(&on, t, y, span, h0, observer)
+            .map_err(|source| MapError::Integrate { phase, source })?;
+        match out.stop {
+            Stop::Event(TRANSITION) => return Ok((out.t, out.y)),
+            Stop::Event(index) => {
+                (t, y, h0) = (out.t, out.y, Some(out.h_next));
+                // A switch located on the far side of the phase's own event
+                // (they coincide at the apex, where zd = 0 puts the
+                // minimiser exactly on F_min) ends the phase here.
+                let mut g = [0.0; MAX_EVENTS];
+                on.guards(t, &y, &mut g);
+                if g[TRANSITION] <= 0.0 {
+                    return Ok((t, y));
+                }
+                flight = flight.after_switch(index);
+                switches += 1;
+            }
+            Stop::End => return Err(MapError::PhaseTimeout { phase }),
+        }
+    }
+}
