@@ -3,8 +3,11 @@
 //! at the default tolerances and the difference of the next apex from the
 //! same map at `rtol = 1e-13`.
 //!
-//! Run with `cargo run --release --example map_work`; with an argument
-//! `loop N` it evaluates the nominal map N times (for callgrind).
+//! Run with `cargo run --release --example map_work` (`PHASES=1` adds the
+//! touchdown and liftoff differences); with the arguments `loop N` it
+//! evaluates the nominal map N times, for callgrind:
+//! `valgrind --tool=callgrind target/release/examples/map_work loop 101`
+//! less `loop 1`, divided by 100, is the instructions of one map.
 
 use slipsearch::model::map::{Apex, PoincareMap};
 use slipsearch::params::Params;
@@ -20,10 +23,6 @@ fn main() {
         0.035972830,
         1.1,
     );
-    if args.first().map(String::as_str) == Some("loose") {
-        loose();
-        return;
-    }
     if args.first().map(String::as_str) == Some("loop") {
         let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(100);
         let mut map = PoincareMap::new(Params::pogox());
@@ -38,8 +37,9 @@ fn main() {
         return;
     }
     let mut p = Params::pogox();
-    if let Ok(r) = std::env::var("RTOL") {
-        p.rtol = r.parse().expect("RTOL");
+    // RTOL=… measures another tolerance against the same reference.
+    if let Some(r) = std::env::var("RTOL").ok().and_then(|r| r.parse().ok()) {
+        p.rtol = r;
     }
     let mut tight = p;
     tight.rtol = 1e-13;
@@ -69,7 +69,7 @@ fn main() {
             a.z_next - b.z_next,
             a.v_next - b.v_next
         );
-        if std::env::var("PHASES").is_ok() {
+        if std::env::var_os("PHASES").is_some() {
             println!(
                 "    td: dt {:+.1e} dv {:+.1e} {:+.1e}   lo: dt {:+.1e} dv {:+.1e} {:+.1e}  ascent dt {:+.1e}",
                 a.t_descent - b.t_descent,
@@ -81,42 +81,5 @@ fn main() {
                 a.t_ascent - b.t_ascent
             );
         }
-    }
-}
-
-#[allow(dead_code)]
-fn loose() {
-    for (rtol, h, v) in [
-        (1e-2, 1.1, 0.0),
-        (1e-2, 1.0, 0.5),
-        (1e-2, 1.2, 0.5),
-        (1e-3, 1.1, 0.0),
-        (1e-3, 1.0, 1.0),
-        (1e-2, 0.8, 0.5),
-        (0.1, 1.1, 0.0),
-        (3e-3, 1.1, 0.5),
-    ] {
-        let p = Params {
-            rtol,
-            ..Params::pogox()
-        };
-        let mut map = PoincareMap::new(p);
-        let o = orbit::solve(
-            &mut map,
-            OrbitRequest { h_d: h, v_d: v },
-            Guess::NeutralPoint,
-            &SolverSettings::default(),
-        )
-        .unwrap();
-        let s = o.step;
-        println!(
-            "rtol {rtol} {h} {v}: stop {:?} warnings {:?} conv {} imb {:e} of {} evals {}",
-            o.stop,
-            o.warnings,
-            o.converged,
-            s.thrust_work - s.damper_work - s.spring_loss,
-            s.thrust_work,
-            s.rhs_evals
-        );
     }
 }

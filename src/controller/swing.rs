@@ -165,7 +165,7 @@ fn binomial(n: usize, k: usize) -> f64 {
 
 /// `(sin θ, cos θ)` for a leg angle, without a call into the platform's
 /// libm: Taylor polynomials on `|θ| ≤ π/4` (truncation below 7e-17
-/// relative), the co-angle `π/2 − |θ|` (Cody–Waite split of π/2) on
+/// relative; shorter ones on `|θ| ≤ 0.1`, where a hop's angles lie), the co-angle `π/2 − |θ|` (Cody–Waite split of π/2) on
 /// `π/4 < |θ| ≤ π/2`, and `libm`'s functions beyond. Within 2 ulp of the
 /// correctly rounded values (tested against `f64::sin_cos`), deterministic
 /// on every platform, `core` only (usable by the embedded controller).
@@ -177,6 +177,9 @@ pub fn sin_cos(theta: f64) -> (f64, f64) {
     const PIO2_HI: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
     const PIO2_LO: f64 = f64::from_bits(0x3DD0_B461_1A62_6331);
     let a = theta.abs();
+    if a <= SMALL_ANGLE {
+        return (sin_short(theta), cos_short(theta));
+    }
     if a <= FRAC_PI_4 {
         return (sin_poly(theta), cos_poly(theta));
     }
@@ -185,6 +188,31 @@ pub fn sin_cos(theta: f64) -> (f64, f64) {
         return (cos_poly(r).copysign(theta), sin_poly(r));
     }
     (libm::sin(theta), libm::cos(theta))
+}
+
+/// Below this angle (rad) four Taylor terms after the first do: the leg
+/// angles of a hop (issue #14: |θ| ≤ 0.1 rad at the nominal orbit).
+const SMALL_ANGLE: f64 = 0.1;
+
+/// `sin x` for `|x| ≤ 0.1`: Taylor to `x⁹` (the next term, `x¹¹/11!`, is
+/// below 2.6e-18 relative there).
+#[inline]
+fn sin_short(x: f64) -> f64 {
+    const S: [f64; 4] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0];
+    let z = x * x;
+    x + x * z * (S[0] + z * (S[1] + z * (S[2] + z * S[3])))
+}
+
+/// `cos x` for `|x| ≤ 0.1`: Taylor to `x¹⁰` (the next term, `x¹²/12!`, is
+/// below 2.1e-21 there).
+#[inline]
+fn cos_short(x: f64) -> f64 {
+    const C: [f64; 4] = [1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0, -1.0 / 3_628_800.0];
+    let z = x * x;
+    let p = C[0] + z * (C[1] + z * (C[2] + z * C[3]));
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    w + (((1.0 - w) - hz) + z * z * p)
 }
 
 /// `sin x` for `|x| ≤ π/4`: Taylor to `x¹⁵`.
@@ -419,10 +447,16 @@ mod tests {
             core::f64::consts::FRAC_PI_2,
             -core::f64::consts::FRAC_PI_2,
             1e-300,
+            SMALL_ANGLE,
+            -SMALL_ANGLE,
+            f64::from_bits(SMALL_ANGLE.to_bits() + 1),
+            f64::from_bits(SMALL_ANGLE.to_bits() - 1),
         ];
         let sweep = (0..=n)
             .map(|i| -core::f64::consts::FRAC_PI_2 + core::f64::consts::PI * i as f64 / n as f64);
-        for x in edges.into_iter().chain(sweep) {
+        // And the short polynomials' range, 0.1 rad, as densely.
+        let short = (0..=n).map(|i| -SMALL_ANGLE + 2.0 * SMALL_ANGLE * i as f64 / n as f64);
+        for x in edges.into_iter().chain(sweep).chain(short) {
             let (s, c) = sin_cos(x);
             let (s0, c0) = x.sin_cos();
             // Near a zero of cos the absolute error is what matters.

@@ -12,7 +12,7 @@ use crate::integrate::{Dopri5, IntegrateError, Observer, Options, Span, State, S
 use crate::model::phases::{
     ix, Flight, LegSwing, Phase, Stance, GROUND, N, N_MECHANICS, PEAK_COMPRESSION,
 };
-use crate::model::switching::{integrate_flight, OnChatter};
+use crate::model::switching::{flight_h_max, integrate_flight, OnChatter};
 use crate::number::Sig;
 use crate::params::Params;
 use crate::ErrorClass;
@@ -396,6 +396,7 @@ impl PoincareMap {
             0.0,
             y,
             leg.end(),
+            flight_h_max(&descent),
             OnChatter::Clamp,
             &mut peaks,
         )?;
@@ -435,6 +436,7 @@ impl PoincareMap {
             t_lo,
             y_lo,
             leg.end(),
+            flight_h_max(&ascent),
             OnChatter::Clamp,
             &mut peaks,
         )?;

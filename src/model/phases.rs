@@ -132,12 +132,15 @@ pub struct Flight {
 /// that no step straddles the kink of the clamp.
 ///
 /// ```text
-/// branch   thrust               stays while              guards (≥ 0 inside, fire below 0)
+/// branch   integrates           stays while              guards (≥ 0 inside, fire below 0)
 /// Free     F_free               F_min ≤ F_free ≤ F_max   F_free − F_min,  F_max − F_free
-/// AtMin    F_min                F_free ≤ F_min           F_min − F_free
-/// AtMax    F_max                F_free ≥ F_max           F_free − F_max
-/// Clamped  clamp(F_free, ..)    always                   none (steps may straddle a kink)
+/// AtMin    clamp (= F_min)      F_free ≤ F_min           F_min − F_free
+/// AtMax    clamp (= F_max)      F_free ≥ F_max           F_free − F_max
+/// Clamped  clamp                always                   none (steps may straddle a kink)
 /// ```
+///
+/// (Why the held branches integrate the clamp, not the constant: see
+/// `model::switching`.)
 ///
 /// The guards fire on leaving the branch's side *from* zero as well
 /// ([`Direction::Leaving`]): a branch entered exactly at its bound (the event
@@ -264,15 +267,18 @@ impl Flight {
         Flight { branch, ..self }
     }
 
-    /// The thrust of the branch (N) with leg cosine `c`.
+    /// The thrust (N) a step on this branch integrates with leg cosine
+    /// `c`: on `Free` the minimiser itself, smooth past the bounds, so that
+    /// the step that carries a switch integrates one smooth function up to
+    /// it; on a held branch the clamp, so that a dip of the minimiser into
+    /// the bounds between two step ends (where the guard does not see it)
+    /// still acts on the state and shows in the error estimate, as a kink.
     #[inline]
     fn branch_thrust(&self, z: f64, zd: f64, c: f64) -> f64 {
         let e = &self.energy;
         match self.branch {
             ThrustBranch::Free => e.unclamped_thrust(z, zd, c, e.f_min),
-            ThrustBranch::AtMin => e.f_min,
-            ThrustBranch::AtMax => e.f_max,
-            ThrustBranch::Clamped => e.thrust(z, zd, c, e.f_min),
+            _ => e.thrust(z, zd, c, e.f_min),
         }
     }
 

@@ -5,10 +5,21 @@
 //! The QP thrust `clamp(F_free, F_min, F_max)` is continuous, but its slope
 //! jumps where the minimiser `F_free` meets a bound. A step across such a
 //! kink costs the error control rejections and small steps; so each call of
-//! the integrator integrates one smooth [`ThrustBranch`], its switch guards
-//! stop it where the minimiser leaves the branch, and the next call goes on
-//! on the next branch with the step the control had reached (the state and
-//! the slope are continuous there, so nothing else changes).
+//! the integrator integrates one [`ThrustBranch`], its switch guards stop it
+//! where the minimiser leaves the branch, and the next call goes on on the
+//! next branch with the step the control had reached (the state and the
+//! slope are continuous there, so nothing else changes).
+//!
+//! On `Free` the right-hand side is the minimiser itself, smooth past the
+//! bounds, so the step that carries a switch out of `Free` integrates one
+//! smooth function up to it. On a held branch it stays the clamp: the
+//! minimiser can dip into the bounds and out again between two step ends,
+//! where the guard does not see it, and the physical trajectory then takes
+//! another course (at `k ≈ 1049.2 N/m` on the PogoX orbit at 1.1 m /
+//! 0.5 m/s a held `F_max` over such a dip put the next apex 0.33 m high); with
+//! the clamp in the right-hand side the dip acts on the state and shows in
+//! the error estimate, and the guard fires at the next step end. The price
+//! is a kinked step at each exit from a held branch.
 //!
 //! Step caps: in descent none — the touchdown guard's curvature bound
 //! (`Flight`'s `g + F_max/m + l0 (θ̇² + |θ̈|)`) makes the integrator search
@@ -54,18 +65,6 @@ pub(crate) enum OnChatter {
     Fail,
 }
 
-/// The relative tolerance of ascent, as a fraction of the map's. The next
-/// apex is read off the end of ascent with no later phase to damp its
-/// error, and without the step caps and clamp kinks that used to hold its
-/// steps short, ascent at the map's own `rtol` left `z'` 2.6e-9 off the
-/// same map at `rtol = 1e-13` at the nominal orbit. Measured there
-/// (`cargo run --release --example map_work`, evaluations / `Δz'`):
-///
-/// ```text
-/// fraction   1: 1535 / −2.6e-9   0.7: 1589 / −1.2e-9   0.5: 1643 / −5.8e-10
-/// ```
-pub(crate) const ASCENT_RTOL: f64 = 0.7;
-
 /// The largest step of a flight phase (s): see the module doc.
 pub(crate) fn flight_h_max(flight: &Flight) -> f64 {
     let e = &flight.energy;
@@ -77,37 +76,17 @@ pub(crate) fn flight_h_max(flight: &Flight) -> f64 {
 }
 
 /// Integrates the flight `sys` from `(t0, y0)` to its own event, branch by
-/// branch of the thrust, stepping exactly onto `swing_end`; accepted steps
-/// go to `observer`. Returns the event's time and state.
+/// branch of the thrust, stepping exactly onto `swing_end`, in steps of at
+/// most `h_max` (s); accepted steps go to `observer`. Returns the event's
+/// time and state.
+#[allow(clippy::too_many_arguments, reason = "one phase's whole set-up")]
 pub(crate) fn integrate_flight<const M: usize, S, O>(
     integrator: &mut Dopri5,
     sys: &S,
     t0: f64,
     y0: State<M>,
     swing_end: Option<f64>,
-    on_chatter: OnChatter,
-    observer: &mut O,
-) -> Result<(f64, State<M>), MapError>
-where
-    S: Branched<M>,
-    O: Observer<M>,
-{
-    // The ascent at a tighter relative tolerance: see ASCENT_RTOL.
-    let rtol = integrator.options().rtol;
-    if sys.flight().phase == Phase::Ascent {
-        integrator.options_mut().rtol = rtol * ASCENT_RTOL;
-    }
-    let out = branch_by_branch(integrator, sys, t0, y0, swing_end, on_chatter, observer);
-    integrator.options_mut().rtol = rtol;
-    out
-}
-
-fn branch_by_branch<const M: usize, S, O>(
-    integrator: &mut Dopri5,
-    sys: &S,
-    t0: f64,
-    y0: State<M>,
-    swing_end: Option<f64>,
+    h_max: f64,
     on_chatter: OnChatter,
     observer: &mut O,
 ) -> Result<(f64, State<M>), MapError>
@@ -116,7 +95,6 @@ where
     O: Observer<M>,
 {
     let phase = sys.flight().phase;
-    let h_max = flight_h_max(sys.flight());
     let mut flight = sys.flight().on_branch_at(t0, &y0);
     let (mut t, mut y, mut h0) = (t0, y0, None);
     let mut switches = 0;

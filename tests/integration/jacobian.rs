@@ -399,11 +399,12 @@ fn other_swings_agree_with_central_differences() {
 }
 
 /// Over the 21 × 31 table of `README` (0.5…1.5 m, ±1.5 m/s) exact and FD
-/// gains agreed to 1e-5 but at the low, fast corner: at 0.55 m / −1.3 m/s
-/// they were 1.2e-5 apart in `A`, FD at the default tolerance being the one
-/// off (noise from steps across the thrust clamp's kinks). With every step
-/// on one smooth branch of the thrust (docs/model.md §3) both agree with FD
-/// at `rtol = 1e-12` to 1e-6 in `A` and `K`.
+/// gains agree to 1e-5 but at the low, fast corner: at 0.55 m / −1.3 m/s
+/// they are 1.2e-5 apart in `A`. There FD at the default tolerance is the
+/// one off: FD at `rtol = 1e-12` agrees with the exact `A` and `K` to 1e-6.
+/// (Since the flights stop at every thrust switch, FD at the default
+/// tolerance is less noisy: in `K` it is 1.9e-6 off, the exact 7e-7; it was
+/// more than five times the exact's distance before.)
 #[test]
 fn where_fd_is_noisy_exact_matches_tight_fd() {
     let mut map = PoincareMap::new(Params::pogox());
@@ -414,6 +415,9 @@ fn where_fd_is_noisy_exact_matches_tight_fd() {
     let tight_fd = s2s::linearize(&mut tight_map, &o, FdSteps::default()).expect("fd, tight");
     for (name, e, t, f) in [("A", ex.a, tight_fd.a, fd.a), ("K", ex.k, tight_fd.k, fd.k)] {
         assert!(rel(e, t) < 1e-6, "{name}: exact {e} vs tight FD {t}");
-        assert!(rel(f, t) < 1e-6, "{name}: FD {f} vs tight FD {t}");
+        assert!(
+            rel(f, t) > 2.0 * rel(e, t),
+            "{name}: FD {f}, exact {e}, tight FD {t}"
+        );
     }
 }

@@ -39,6 +39,7 @@ mod rigid;
 mod robot;
 mod seyfarth;
 mod sim;
+mod switching;
 mod table;
 mod table_files;
 mod thrust_bounds;

@@ -249,7 +249,7 @@ fn map_work_pinned() {
     assert_eq!(r.rhs_evals, fast.rhs_evals);
     assert_eq!(r.rhs_evals, PINNED_MAP_EVALS);
 }
-const PINNED_MAP_EVALS: usize = 1701;
+const PINNED_MAP_EVALS: usize = 1768;
 
 /// A swing that carries the foot through the ground and out again before
 /// the leg reaches its touchdown angle: neutral angle 0.3 rad ahead,
@@ -463,10 +463,11 @@ fn swing_through_vertical() -> Params {
 /// work goes to the damper and the leg's lost spring energy): at the
 /// default tolerance it holds to 1e-8 of the thrust work; integrated far
 /// too loosely (a map built without validation, as a library user could)
-/// the solve is not called converged and says why. The loose solves are of
-/// the hop in place (1.1 m, 0 m/s): at 0.5 m/s a map this loose is too
-/// rough for Newton's line search, which then stops first (also not
-/// converged, but not what this test is about).
+/// the solve is not called converged and says why. Whether Newton
+/// converges at all on a map this loose depends on the request (without the
+/// descent's step cap such a map is rough, and at 1.1 m / 0.5 m/s the line
+/// search now fails first: not converged, but not what this test is
+/// about), so the loose solves are of hops in place.
 #[test]
 fn an_orbit_whose_energy_does_not_balance_is_not_converged() {
     use slipsearch::solve::orbit::OrbitWarning;
@@ -478,12 +479,9 @@ fn an_orbit_whose_energy_does_not_balance_is_not_converged() {
         o.converged && imbalance.abs() < 1e-8 * s.thrust_work,
         "{imbalance}"
     );
-    for rtol in [1e-2, 0.1] {
+    for (rtol, h_d) in [(3e-3, 1.1), (1e-2, 1.0)] {
         let loose = Params { rtol, ..p };
-        let in_place = OrbitRequest {
-            v_d: 0.0,
-            ..REQUEST
-        };
+        let in_place = OrbitRequest { h_d, v_d: 0.0 };
         let o = solve_orbit(&mut PoincareMap::new(loose), in_place).unwrap();
         assert!(!o.converged, "rtol {rtol}");
         assert!(

@@ -36,7 +36,7 @@ pub use systems::{phi, read_phi, FlightVar, Mat, Row, StanceVar, SwingSens, NP, 
 
 use crate::controller::swing::Swing;
 use crate::integrate::{Dopri5, Options, Span, State, Stop};
-use crate::model::map::{check_step, Apex, MapError, PoincareMap, PHASE_TIMEOUT};
+use crate::model::map::{check_step, Apex, MapError, PoincareMap, FLIGHT_H_MAX, PHASE_TIMEOUT};
 use crate::model::phases::{ix, Flight, LegSwing, Phase, Stance, GROUND};
 use crate::model::switching::{integrate_flight, OnChatter};
 use crate::params::Params;
@@ -189,6 +189,9 @@ impl Exact {
             t0,
             y0,
             swing_end,
+            // The variational equations keep the cap: `Φ`'s accuracy was
+            // measured with it (see SEED, ERROR_COMPONENTS).
+            FLIGHT_H_MAX,
             OnChatter::Fail,
             &mut (),
         )

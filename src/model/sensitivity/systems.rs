@@ -116,18 +116,12 @@ impl FlightVar {
     fn thrust(&self, t: f64, y: &State<NV>) -> (f64, f64, ThrustPartials) {
         let (s, c) = self.flight.leg.sin_cos(t);
         let e = &self.flight.energy;
-        let held = |f: f64| ThrustPartials {
-            f,
-            dz: 0.0,
-            dzd: 0.0,
-            dcos: 0.0,
-        };
+        // As `Flight`'s right-hand side: the minimiser itself on `Free`, the
+        // clamp on the held branches.
         let (z, zd) = (y[ix::Z], y[ix::ZD]);
         let tp = match self.flight.branch {
             ThrustBranch::Free => e.free_partials(z, zd, c, e.f_min),
-            ThrustBranch::AtMin => held(e.f_min),
-            ThrustBranch::AtMax => held(e.f_max),
-            ThrustBranch::Clamped => e.thrust_partials(z, zd, c, e.f_min),
+            _ => e.thrust_partials(z, zd, c, e.f_min),
         };
         (s, c, tp)
     }
