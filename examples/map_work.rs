@@ -9,9 +9,23 @@
 //! `valgrind --tool=callgrind target/release/examples/map_work loop 101`
 //! less `loop 1`, divided by 100, is the instructions of one map.
 
-use slipsearch::model::map::{Apex, PoincareMap};
+use slipsearch::integrate::Step;
+use slipsearch::model::map::{Apex, PoincareMap, Recorder};
+use slipsearch::model::phases::{Flight, Phase, Stance};
 use slipsearch::params::Params;
 use slipsearch::solve::orbit::{self, Guess, OrbitRequest, SolverSettings};
+
+/// Accepted steps per phase: descent, stance, ascent.
+struct Steps([usize; 3]);
+
+impl Recorder for Steps {
+    fn flight<const M: usize>(&mut self, sys: &Flight, _step: &Step<'_, M>) {
+        self.0[if sys.phase == Phase::Descent { 0 } else { 2 }] += 1;
+    }
+    fn stance<const M: usize>(&mut self, _sys: &Stance, _step: &Step<'_, M>) {
+        self.0[1] += 1;
+    }
+}
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -63,9 +77,12 @@ fn main() {
         let a = map.step(apex, u, h_d).expect("map");
         let b = reference.step(apex, u, h_d).expect("reference");
         let n = map.next_apex(apex, u, h_d).expect("map").rhs_evals;
+        let mut steps = Steps([0; 3]);
+        map.step_recorded(apex, u, h_d, &mut steps).expect("map");
         println!(
-            "{name:<18} evals {:>5} (next_apex {n:>5})  dz {:+.2e}  dv {:+.2e}",
+            "{name:<18} evals {:>5} (next_apex {n:>5})  accepted steps {:?}  dz {:+.2e}  dv {:+.2e}",
             a.rhs_evals,
+            steps.0,
             a.z_next - b.z_next,
             a.v_next - b.v_next
         );

@@ -31,11 +31,6 @@ impl Dopri5 {
         &self.opts
     }
 
-    /// The options in use, to change between calls.
-    pub fn options_mut(&mut self) -> &mut Options {
-        &mut self.opts
-    }
-
     /// Work done since construction or the last reset.
     pub fn stats(&self) -> Stats {
         self.stats
