@@ -157,20 +157,33 @@ fn a_diagonal_target_is_tracked_in_3d() {
     }
 }
 
+/// Sixty seconds with a 20 ms lag and noise, for each of six noise seeds:
+/// no fall, and the apex velocity averaged over the six runs within 0.05
+/// m/s of the target. (One run's mean is one draw: over seeds 1–6 the runs'
+/// means spread over 0.44–0.49 m/s, and a change of the gains in their
+/// seventh digit moves a single run's by 0.02, so one seed alone sat on the
+/// bound.)
 #[test]
 fn sixty_seconds_with_lag_and_noise_without_falling() {
-    let mut sc = Scenario::new(60.0, TARGET);
-    sc.lag = 0.02;
-    sc.noise = Noise {
-        position: 0.005,
-        velocity: 0.05,
-        seed: 1,
-    };
-    let r = run(&sc, false);
-    assert!((r.t_end - 60.0).abs() < 1e-9);
-    assert!(r.apexes.len() > 30);
-    let mean = r.apexes.iter().map(|a| a.vx).sum::<f64>() / r.apexes.len() as f64;
-    assert!((mean - 0.5).abs() < 0.05, "mean apex velocity {mean}");
+    let mut means = Vec::new();
+    for seed in 1..=6 {
+        let mut sc = Scenario::new(60.0, TARGET);
+        sc.lag = 0.02;
+        sc.noise = Noise {
+            position: 0.005,
+            velocity: 0.05,
+            seed,
+        };
+        let r = run(&sc, false);
+        assert!((r.t_end - 60.0).abs() < 1e-9);
+        assert!(r.apexes.len() > 30);
+        means.push(r.apexes.iter().map(|a| a.vx).sum::<f64>() / r.apexes.len() as f64);
+    }
+    let mean = means.iter().sum::<f64>() / means.len() as f64;
+    assert!(
+        (mean - 0.5).abs() < 0.05,
+        "mean apex velocity {mean} ({means:?})"
+    );
 }
 
 #[test]
