@@ -402,6 +402,9 @@ fn other_swings_agree_with_central_differences() {
 /// gains agree to 1e-5 but at the low, fast corner: at 0.55 m / −1.3 m/s
 /// they are 1.2e-5 apart in `A`. There FD at the default tolerance is the
 /// one off: FD at `rtol = 1e-12` agrees with the exact `A` and `K` to 1e-6.
+/// (Since the flights stop at every thrust switch, FD at the default
+/// tolerance is less noisy: in `K` it is 1.9e-6 off, the exact 7e-7; it was
+/// more than five times the exact's distance before.)
 #[test]
 fn where_fd_is_noisy_exact_matches_tight_fd() {
     let mut map = PoincareMap::new(Params::pogox());
@@ -413,7 +416,7 @@ fn where_fd_is_noisy_exact_matches_tight_fd() {
     for (name, e, t, f) in [("A", ex.a, tight_fd.a, fd.a), ("K", ex.k, tight_fd.k, fd.k)] {
         assert!(rel(e, t) < 1e-6, "{name}: exact {e} vs tight FD {t}");
         assert!(
-            rel(f, t) > 5.0 * rel(e, t),
+            rel(f, t) > 2.0 * rel(e, t),
             "{name}: FD {f}, exact {e}, tight FD {t}"
         );
     }
