@@ -639,17 +639,18 @@ fn file_keys_left_out_keep_preset_values() {
     );
 }
 
-/// A file written before the rigid plant's keys existed (as the shipped
-/// table's sidecar was) loads with their preset values, and a table solved
-/// then still counts as solved with today's preset.
+/// A file written before the rigid plant's keys existed (the parameters of
+/// the shipped table's sidecar as that version wrote them, kept in
+/// `tests/integration/data/`) loads with their preset values, and a table
+/// solved then still counts as solved with today's preset.
 #[test]
 fn files_without_the_rigid_keys_keep_their_preset_values() {
-    let sidecar = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("data/gains_pogox.json"),
+    let old = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/integration/data/params_before_rigid_keys.toml"),
     )
     .unwrap();
-    let json: serde_json::Value = serde_json::from_str(&sidecar).unwrap();
-    let old = json["params_toml"].as_str().unwrap();
+    let old = old.as_str();
     assert!(!old.contains("foot_mass") && !old.contains("stance_attitude"));
     let p = Params::from_toml_str(old, Path::new("gains_pogox.json")).unwrap();
     assert_eq!(p, Params::pogox());
