@@ -276,10 +276,10 @@ fn the_exact_saddle_node_is_where_fine_differences_put_it() {
             &[start.z_star, start.u_star],
             p.k,
             500.0,
-            &Settings {
-                stop_at_fold: true,
-                ..Settings::default()
-            },
+            // The whole branch, round the fold and back: by FD the
+            // saddle-node's sign change can fall on either side of the
+            // fold (it is 1e-3 N/m from it).
+            &Settings::default(),
             |_| {},
         )
         .unwrap();
