@@ -5,7 +5,7 @@
 //! against `slipsearch orbit`, the mirror symmetry of the v_d branches,
 //! and bad input.
 
-use crate::util::slipsearch;
+use crate::util::{slipsearch, succeeded_json};
 use slipsearch::analysis::canonical::{
     BandOptions, CanonicalBranch, CanonicalSlip, EdgeKind, ScanOptions,
 };
@@ -299,21 +299,11 @@ fn events_are_located_where_their_tests_vanish() {
     assert!(frozen_checked >= 1);
 }
 
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = slipsearch(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("JSON")
-}
-
 /// A point of a k-branch is the orbit `slipsearch orbit --set k=…` finds
 /// at the same k, to 1e-8 in u*.
 #[test]
 fn a_k_branch_point_is_the_orbit_at_that_k() {
-    let branch = json(&[
+    let branch = succeeded_json(&[
         "continue", "--param", "k", "--from", "4848.5", "--to", "3000", "--height", "1.1", "--vel",
         "0.5", "--json",
     ]);
@@ -322,7 +312,7 @@ fn a_k_branch_point_is_the_orbit_at_that_k() {
     assert_eq!(branch["stop"]["reason"], "reached_end");
     for p in [&points[points.len() / 2], &points[points.len() - 1]] {
         let k = p["param"].as_f64().unwrap();
-        let o = json(&[
+        let o = succeeded_json(&[
             "orbit",
             "--set",
             &format!("k={k:?}"),
@@ -347,7 +337,7 @@ fn a_k_branch_point_is_the_orbit_at_that_k() {
 #[test]
 fn v_d_branches_are_mirror_images() {
     let run = |to: &str| {
-        json(&[
+        succeeded_json(&[
             "continue", "--param", "v_d", "--from", "0", "--to", to, "--height", "1.1", "--json",
         ])
     };

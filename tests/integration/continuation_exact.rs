@@ -6,7 +6,7 @@
 //! A against differences at a tight tolerance; and every point checked as
 //! `slipsearch orbit` checks an orbit, by independent computations.
 
-use crate::util::{read_csv, slipsearch, Scratch};
+use crate::util::{read_csv, slipsearch, succeeded_json, Scratch};
 use slipsearch::analysis::canonical::{CanonicalBranch, CanonicalSlip};
 use slipsearch::model::map::{Apex, PoincareMap};
 use slipsearch::params::Params;
@@ -97,23 +97,13 @@ fn the_exact_canonical_branch_reaches_the_touchdown_height() {
     assert!(last.y[1] > 70.5, "{}", last.y[1]);
 }
 
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = slipsearch(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("JSON")
-}
-
 /// On the upper k-branch every point's step is exact (no fallback), and
 /// `A` there agrees with central differences of the map at
 /// `rtol = 1e-12` (`slipsearch orbit --jacobian fd`) to 1e-6, the
 /// differences' own accuracy (tests/integration/jacobian.rs).
 #[test]
 fn exact_k_branch_points_agree_with_tight_differences() {
-    let branch = json(&[
+    let branch = succeeded_json(&[
         "continue",
         "--param",
         "k",
@@ -135,7 +125,7 @@ fn exact_k_branch_points_agree_with_tight_differences() {
     assert!(points.iter().all(|p| p["jacobian"] == "exact"));
     let p = &points[points.len() / 2];
     let k = p["param"].as_f64().unwrap();
-    let o = json(&[
+    let o = succeeded_json(&[
         "orbit",
         "--set",
         &format!("k={k:?}"),
@@ -176,7 +166,7 @@ fn k_branch_points_carry_the_orbit_checks() {
     ];
     let mut with_json = args.to_vec();
     with_json.extend(["--json", "--out", &csv_arg]);
-    let v = json(&with_json);
+    let v = succeeded_json(&with_json);
     assert_eq!(v["stop"]["reason"], "turned_back");
     let p0 = Params::pogox();
     let points = v["points"].as_array().unwrap();

@@ -87,6 +87,17 @@ impl Drop for Scratch {
     }
 }
 
+/// Runs the binary, which must succeed, and parses its stdout as JSON.
+pub fn succeeded_json(args: &[&str]) -> serde_json::Value {
+    let out = slipsearch(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("JSON")
+}
+
 /// xorshift64*: deterministic pseudo-random numbers without a dependency.
 pub struct Rng(pub u64);
 
