@@ -71,12 +71,12 @@ pub enum MapError {
     #[error("{phase} lasted longer than {PHASE_TIMEOUT} s")]
     PhaseTimeout { phase: Phase },
     /// The QP thrust crossed its bounds more than
-    /// [`MAX_SWITCHES`](crate::model::sensitivity::MAX_SWITCHES) times in
+    /// [`MAX_SWITCHES`](crate::model::MAX_SWITCHES) times in
     /// one phase of the exact derivative's integration.
     #[error(
         "the thrust switched between its bounds more than {} times in {phase} (last at t = {t:?} \
          s): the exact Jacobian cannot stop at every switch; use --jacobian fd",
-        crate::model::sensitivity::MAX_SWITCHES
+        crate::model::MAX_SWITCHES
     )]
     SwitchChatter { phase: Phase, t: f64 },
     /// The integrator failed.

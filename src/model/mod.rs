@@ -10,3 +10,5 @@ pub mod phases;
 pub mod sensitivity;
 mod switching;
 pub mod trajectory;
+
+pub use switching::MAX_SWITCHES;

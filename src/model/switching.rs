@@ -33,7 +33,11 @@
 use crate::integrate::{Dopri5, Observer, Span, State, Stop, System, MAX_EVENTS};
 use crate::model::map::{MapError, FLIGHT_H_MAX, PHASE_TIMEOUT};
 use crate::model::phases::{Flight, Phase, ThrustBranch, TRANSITION};
-use crate::model::sensitivity::MAX_SWITCHES;
+
+/// Most thrust-saturation switches one flight phase may stop at; beyond
+/// them the map falls back to the clamp and the exact derivative reports
+/// [`MapError::SwitchChatter`].
+pub const MAX_SWITCHES: usize = 64;
 
 /// A flight system that can be put on another thrust branch (the phase
 /// itself, or the phase with its variational equations).

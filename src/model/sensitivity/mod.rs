@@ -41,10 +41,6 @@ use crate::model::phases::{ix, Flight, LegSwing, Phase, Stance, GROUND};
 use crate::model::switching::{integrate_flight, OnChatter};
 use crate::params::Params;
 
-/// Most thrust-saturation switches one flight phase may stop at; a
-/// thrust that grazes a bound more often is reported, not smoothed over.
-pub const MAX_SWITCHES: usize = 64;
-
 /// How many leading components of the augmented state enter the error
 /// norm: the mechanics and `Φ` (all of it). Measured at 1.1 m / 0.5 m/s,
 /// with the mechanics alone the default tolerance and `rtol = 1e-12` give
