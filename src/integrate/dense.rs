@@ -2,7 +2,7 @@
 //! it.
 
 use super::system::State;
-use super::tableau::*;
+use super::tableau::dp5::*;
 
 /// The dense output of one accepted step: a quartic in `σ = (t − t0)/h`.
 ///

@@ -7,7 +7,7 @@ use super::events;
 use super::options::Options;
 use super::outcome::{IntegrateError, Outcome, Span, Stats, Stop};
 use super::system::{Observer, State, System, MAX_EVENTS};
-use super::tableau::*;
+use super::tableau::dp5::*;
 
 /// The Dormand–Prince 5(4) integrator. Holds only options and counters; the
 /// state lives on the stack of [`Dopri5::solve`].
