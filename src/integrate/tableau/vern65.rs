@@ -11,12 +11,13 @@
 //! # The step
 //!
 //! Nine stages; the ninth is evaluated at the new point with the 6th-order
-//! weights (FSAL: it is the next step's `k1`). Indices run from 0:
+//! weights (FSAL: it is the next step's `k1`). Indices run from 0 (Verner's
+//! `k1 … k9` are `k[0] … k[8]`, his `a_ij` is `A[i − 1][j − 1]`):
 //!
 //! ```text
 //! k_i = f(t0 + C[i] h, y0 + h Σ_{j<i} A[i][j] k_j),   i = 0 … 8
-//! y1  = y0 + h Σ_i B[i] k_i            (order 6; B = A[8], so k9 = f(t0 + h, y1))
-//! ŷ1  = y0 + h Σ_i BHAT[i] k_i         (order 5; uses k9)
+//! y1  = y0 + h Σ_i B[i] k_i            (order 6; B = A[8], so k[8] = f(t0 + h, y1))
+//! ŷ1  = y0 + h Σ_i BHAT[i] k_i         (order 5; uses k[8])
 //! ```
 //!
 //! # The error estimate
@@ -33,7 +34,8 @@
 //!
 //! # The interpolant (after an accepted step)
 //!
-//! Three more stages, 10, 11 and 12, using `k1 … k9` and each other:
+//! Three more stages, Verner's 10, 11 and 12 (`k[9] … k[11]`), using
+//! `k[0] … k[8]` and each other:
 //!
 //! ```text
 //! k_{9+m} = f(t0 + C_EXTRA[m] h, y0 + h Σ_{j<9+m} A_EXTRA[m][j] k_j),   m = 0, 1, 2
