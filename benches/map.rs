@@ -5,10 +5,13 @@
 //! plant's closed-loop map (docs/model.md §12) one map evaluation, one orbit
 //! with its S2S and the 11 × 13 table of issue #11.
 //!
-//! Run with `cargo bench --bench map`. Each figure is the median (with the
-//! 10th and 90th percentiles) of repeated timed batches after a warm-up.
+//! Run with `cargo bench --bench map`; `METHOD=dop853` (or `vern65`) runs
+//! the same benchmarks with that pair at its default tolerances. Each
+//! figure is the median (with the 10th and 90th percentiles) of repeated
+//! timed batches after a warm-up.
 
 use slipsearch::controller::Controller;
+use slipsearch::integrate::Method;
 use slipsearch::model::map::ApexMap;
 use slipsearch::model::map::PoincareMap;
 use slipsearch::params::Params;
@@ -30,6 +33,14 @@ mod fixtures;
 
 use fixtures::{recorded_measurements, shipped_table, APEX, H_D, REQUEST, TARGET};
 
+/// The `pogox` preset with the pair `METHOD` names (dp5 by default).
+fn pogox() -> Params {
+    let method: Method = std::env::var("METHOD").ok().map_or(Method::Dp5, |m| {
+        m.parse().expect("METHOD: dp5, dop853 or vern65")
+    });
+    Params::pogox().with_method(method)
+}
+
 /// Times `f` in batches of `batch` calls for about `budget`, after a
 /// warm-up, and prints the median, p10 and p90 time per call.
 fn bench(name: &str, batch: usize, budget: Duration, mut f: impl FnMut()) {
@@ -48,8 +59,9 @@ fn bench(name: &str, batch: usize, budget: Duration, mut f: impl FnMut()) {
     }
     samples.sort_by(f64::total_cmp);
     let q = |p: f64| samples[((samples.len() - 1) as f64 * p).round() as usize];
+    let name = format!("{name} [{}]", pogox().method);
     println!(
-        "{name:<32} median {:>9.2} µs   p10 {:>9.2} µs   p90 {:>9.2} µs   ({} batches of {batch})",
+        "{name:<40} median {:>9.2} µs   p10 {:>9.2} µs   p90 {:>9.2} µs   ({} batches of {batch})",
         q(0.5) * 1e6,
         q(0.1) * 1e6,
         q(0.9) * 1e6,
@@ -65,19 +77,19 @@ fn main() {
     let u = 0.036;
 
     if run("map_step") {
-        let mut map = PoincareMap::new(Params::pogox());
+        let mut map = PoincareMap::new(pogox());
         bench("map_step (full report)", 200, budget, || {
             black_box(map.step(black_box(APEX), u, H_D).unwrap());
         });
     }
     if run("map_next_apex") {
-        let mut map = PoincareMap::new(Params::pogox());
+        let mut map = PoincareMap::new(pogox());
         bench("map_next_apex", 200, budget, || {
             black_box(map.next_apex(black_box(APEX), u, H_D).unwrap());
         });
     }
     if run("orbit_s2s") {
-        let mut map = PoincareMap::new(Params::pogox());
+        let mut map = PoincareMap::new(pogox());
         let settings = SolverSettings::default();
         bench("orbit_s2s (orbit + FD S2S)", 10, budget, || {
             let o =
@@ -87,7 +99,7 @@ fn main() {
     }
     if run("s2s_only") {
         // The linearisation alone at the nominal orbit, by each method.
-        let mut map = PoincareMap::new(Params::pogox());
+        let mut map = PoincareMap::new(pogox());
         let settings = SolverSettings::default();
         let o = orbit::solve(&mut map, REQUEST, Guess::NeutralPoint, &settings).unwrap();
         map.reset_work();
@@ -109,7 +121,7 @@ fn main() {
         );
     }
     if run("orbit_exact_s2s") {
-        let mut map = PoincareMap::new(Params::pogox());
+        let mut map = PoincareMap::new(pogox());
         let settings = SolverSettings::default();
         bench("orbit_exact_s2s (orbit + exact S2S)", 10, budget, || {
             let o =
@@ -118,7 +130,7 @@ fn main() {
         });
     }
     if run("rigid_map_step") {
-        let mut map = PlantMap::new(PlantKind::Rigid, &Params::pogox()).unwrap();
+        let mut map = PlantMap::new(PlantKind::Rigid, &pogox()).unwrap();
         let u = 0.0279;
         map.reset_work();
         map.step(APEX, u, H_D).unwrap();
@@ -128,7 +140,7 @@ fn main() {
         });
     }
     if run("rigid_orbit_s2s") {
-        let mut map = PlantMap::new(PlantKind::Rigid, &Params::pogox()).unwrap();
+        let mut map = PlantMap::new(PlantKind::Rigid, &pogox()).unwrap();
         let settings = SolverSettings::default();
         bench("rigid_orbit_s2s (orbit + A, B, K, J)", 1, budget, || {
             let o =
@@ -139,7 +151,7 @@ fn main() {
     if run("tick") {
         // One tick of the embedded controller, over the measurements of a
         // recorded 10 s run (all phases, every transition, apex look-ups).
-        let params = Params::pogox();
+        let params = pogox();
         let gains = shipped_table();
         let ms = recorded_measurements(TARGET);
         let mut ctl = Controller::new(params.controller(), gains.gains(), 0.0).unwrap();
@@ -168,7 +180,7 @@ fn main() {
                 if threads > 1 { "s" } else { "" }
             );
             bench(&name, 1, Duration::from_secs(8), || {
-                let params = Params::pogox();
+                let params = pogox();
                 let job = Job {
                     params: &params,
                     plant: PlantKind::Slip,
@@ -201,7 +213,7 @@ fn main() {
             1,
             Duration::from_secs(30),
             || {
-                let params = Params::pogox();
+                let params = pogox();
                 let job = Job {
                     params: &params,
                     plant: PlantKind::Rigid,

@@ -4,12 +4,14 @@
 //! same map at `rtol = 1e-13`.
 //!
 //! Run with `cargo run --release --example map_work` (`PHASES=1` adds the
-//! touchdown and liftoff differences); with the arguments `loop N` it
+//! touchdown and liftoff differences, `METHOD=dop853` or `vern65` another
+//! pair at its default tolerances, `RTOL=…` another tolerance); with the
+//! arguments `loop N` it
 //! evaluates the nominal map N times, for callgrind:
 //! `valgrind --tool=callgrind target/release/examples/map_work loop 101`
 //! less `loop 1`, divided by 100, is the instructions of one map.
 
-use slipsearch::integrate::Step;
+use slipsearch::integrate::{Method, Step};
 use slipsearch::model::map::{Apex, PoincareMap, Recorder};
 use slipsearch::model::phases::{Flight, Phase, Stance};
 use slipsearch::params::Params;
@@ -37,9 +39,15 @@ fn main() {
         0.035972830,
         1.1,
     );
+    // METHOD=dop853|vern65 steps with another pair, at its default
+    // tolerances; the reference stays dp5 at rtol 1e-13.
+    let method: Method = std::env::var("METHOD").ok().map_or(Method::Dp5, |m| {
+        m.parse().expect("METHOD: dp5, dop853 or vern65")
+    });
+    let mut p = Params::pogox().with_method(method);
     if args.first().map(String::as_str) == Some("loop") {
         let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(100);
-        let mut map = PoincareMap::new(Params::pogox());
+        let mut map = PoincareMap::new(p);
         let mut acc = 0.0;
         for _ in 0..n {
             acc += map
@@ -50,12 +58,11 @@ fn main() {
         std::hint::black_box(acc);
         return;
     }
-    let mut p = Params::pogox();
     // RTOL=… measures another tolerance against the same reference.
     if let Some(r) = std::env::var("RTOL").ok().and_then(|r| r.parse().ok()) {
         p.rtol = r;
     }
-    let mut tight = p;
+    let mut tight = Params::pogox();
     tight.rtol = 1e-13;
     tight.atol = 1e-15;
     let mut map = PoincareMap::new(p);

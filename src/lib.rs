@@ -7,7 +7,7 @@
 //! ```text
 //! params ──▶ model ──────────────▶ solve ──────────▶ table ─────────▶ controller ──▶ sim / rigid
 //! Params     phases, map           orbit, s2s        grid, batch,       tick at 200 Hz  closed loop
-//!            (integrate: Dopri5)   (z*, u*), A B K   load, export
+//!            (integrate: Integrator)   (z*, u*), A B K   load, export
 //! ```
 //!
 //! * [`params`]: one validated [`Params`](params::Params) struct, the `pogox`

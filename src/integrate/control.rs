@@ -1,11 +1,33 @@
 //! PI step-size control (Gustafsson 1991; Hairer, Nørsett & Wanner,
-//! *Solving ODEs I*, §IV.2, as in their DOPRI5 with β = 0.04).
+//! *Solving ODEs I*, §IV.2, as in their DOPRI5 and DOP853).
 //!
 //! ```text
-//! h_new = h · clamp( safe · err^(−α) · err_old^β ,  1/5, 10 ),   α = 1/5 − 0.75 β
+//! h_new = h · clamp( safe · err^(−α) · err_old^β ,  fac_min, fac_max ),   α = 1/q − 0.75 β
 //! ```
 //!
-//! After a rejection the next step may not grow.
+//! with `q` the exponent of the pair's error estimate (5 for DOPRI5, 8 for
+//! DOP853). After a rejection the next step may not grow.
+
+/// The constants of the PI controller of one pair.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ControlSettings {
+    alpha: f64,
+    beta: f64,
+    fac_min: f64,
+    fac_max: f64,
+}
+
+impl ControlSettings {
+    /// `α = 1/q − 0.75 β`, steps changing by a factor in `[fac_min, fac_max]`.
+    pub(crate) const fn pi(q: u32, beta: f64, fac_min: f64, fac_max: f64) -> ControlSettings {
+        ControlSettings {
+            alpha: 1.0 / q as f64 - 0.75 * beta,
+            beta,
+            fac_min,
+            fac_max,
+        }
+    }
+}
 
 /// The state of the PI controller between steps.
 #[derive(Clone, Copy, Debug)]
@@ -21,15 +43,14 @@ pub(crate) struct PiControl {
 }
 
 impl PiControl {
-    /// The DOPRI5 settings.
-    pub(crate) fn dopri5() -> PiControl {
-        let beta = 0.04;
+    /// A controller with the given settings and safety factor 0.9.
+    pub(crate) fn new(s: ControlSettings) -> PiControl {
         PiControl {
-            alpha: 0.2 - 0.75 * beta,
-            beta,
+            alpha: s.alpha,
+            beta: s.beta,
             safe: 0.9,
-            fac_min: 0.2,
-            fac_max: 10.0,
+            fac_min: s.fac_min,
+            fac_max: s.fac_max,
             ln_err_old: 1e-4f64.ln(),
             rejected: false,
         }

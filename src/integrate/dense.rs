@@ -2,21 +2,50 @@
 //! it.
 
 use super::system::State;
-use super::tableau::dp5::*;
 
-/// The dense output of one accepted step: a quartic in `σ = (t − t0)/h`.
+/// Most coefficient vectors of a dense output (DOP853's degree 7).
+pub(crate) const MAX_TERMS: usize = 8;
+
+/// The dense output of one accepted step: a polynomial in
+/// `σ = (t − t0)/h` of degree at most 7, in one of two nested
+/// forms,
 ///
 /// ```text
-/// y(t0 + σ h) = r0 + σ (r1 + (1 − σ) (r2 + σ (r3 + (1 − σ) r4)))
+/// Hermite: y = r0 + σ (r1 + (1 − σ) (r2 + σ (r3 + (1 − σ) (r4 + …))))   (Dormand–Prince)
+/// power:   y = r0 + σ (r1 + σ (r2 + σ (r3 + …)))                         (Verner)
 /// ```
 #[derive(Clone, Copy, Debug)]
 pub struct Dense<const N: usize> {
     pub(super) t0: f64,
     pub(super) h: f64,
-    pub(super) r: [State<N>; 5],
+    /// Number of coefficient vectors in use.
+    pub(super) terms: usize,
+    /// Whether the odd levels are multiplied by `1 − σ` (Hermite form) or
+    /// by `σ` (power form).
+    pub(super) hermite: bool,
+    pub(super) r: [State<N>; MAX_TERMS],
 }
 
 impl<const N: usize> Dense<N> {
+    /// A Hermite-form output of `terms` coefficients, all zero.
+    pub(super) fn hermite(t0: f64, h: f64, terms: usize) -> Dense<N> {
+        Dense {
+            t0,
+            h,
+            terms,
+            hermite: true,
+            r: [State::<N>::zeros(); MAX_TERMS],
+        }
+    }
+
+    /// A power-form output of `terms` coefficients, all zero.
+    pub(super) fn power(t0: f64, h: f64, terms: usize) -> Dense<N> {
+        Dense {
+            hermite: false,
+            ..Dense::hermite(t0, h, terms)
+        }
+    }
+
     /// Start of the step (s).
     pub fn t0(&self) -> f64 {
         self.t0
@@ -31,31 +60,51 @@ impl<const N: usize> Dense<N> {
     #[inline]
     pub fn eval(&self, t: f64) -> State<N> {
         let s = (t - self.t0) / self.h;
-        let s1 = 1.0 - s;
-        let r = &self.r;
+        let odd = if self.hermite { 1.0 - s } else { s };
+        let r = &self.r[..self.terms];
         let mut y = State::<N>::zeros();
         for i in 0..N {
-            y[i] = r[0][i] + s * (r[1][i] + s1 * (r[2][i] + s * (r[3][i] + s1 * r[4][i])));
+            let mut acc = r[r.len() - 1][i];
+            for j in (0..r.len() - 1).rev() {
+                acc = r[j][i] + if j % 2 == 0 { s } else { odd } * acc;
+            }
+            y[i] = acc;
         }
         y
     }
 }
 
+/// What builds a step's dense output on demand: the pair's stages and, for
+/// pairs whose interpolant needs extra stages, the system.
+pub(super) trait Interpolant<const N: usize> {
+    /// The dense output of the step.
+    fn dense(&self) -> Dense<N>;
+}
+
 /// One accepted step, as an [`Observer`](super::Observer) sees it.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy)]
 pub struct Step<'a, const N: usize> {
     pub(super) t0: f64,
     /// The end of the accepted step (the dense output spans it).
     pub(super) t_full: f64,
-    pub(super) h: f64,
-    pub(super) y0: &'a State<N>,
     pub(super) y_full: &'a State<N>,
-    pub(super) k1: &'a State<N>,
-    pub(super) k: &'a [State<N>; 5],
+    /// The slope at `t_full`.
+    pub(super) f_full: &'a State<N>,
+    pub(super) interp: &'a dyn Interpolant<N>,
     /// Where the integration really went: `t_full`, or the time of a
     /// terminal event inside the step.
     pub(super) t_end: f64,
     pub(super) y_end: &'a State<N>,
+}
+
+impl<const N: usize> std::fmt::Debug for Step<'_, N> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Step")
+            .field("t0", &self.t0)
+            .field("t1", &self.t_end)
+            .field("y1", self.y_end)
+            .finish_non_exhaustive()
+    }
 }
 
 impl<const N: usize> Step<'_, N> {
@@ -75,34 +124,11 @@ impl<const N: usize> Step<'_, N> {
     /// The slope `f(t1, y1)` at the end of the step (the FSAL evaluation);
     /// `None` when a terminal event cut the step short.
     pub fn slope_end(&self) -> Option<&State<N>> {
-        (self.t_end == self.t_full).then_some(&self.k[4])
+        (self.t_end == self.t_full).then_some(self.f_full)
     }
-    /// The step's dense output (computed on each call).
+    /// The step's dense output (computed on each call; for DOP853 and
+    /// Vern65 it costs three right-hand-side evaluations).
     pub fn dense(&self) -> Dense<N> {
-        dense_output(self.t0, self.h, self.y0, self.y_full, self.k1, self.k)
+        self.interp.dense()
     }
-}
-
-/// The dense-output polynomial of an accepted step (Hairer's `CONTD5`).
-#[inline]
-fn dense_output<const N: usize>(
-    t0: f64,
-    h: f64,
-    y0: &State<N>,
-    y1: &State<N>,
-    k1: &State<N>,
-    k: &[State<N>; 5],
-) -> Dense<N> {
-    let [k3, k4, k5, k6, k7] = k;
-    let mut r = [State::<N>::zeros(); 5];
-    for i in 0..N {
-        let dy = y1[i] - y0[i];
-        let bspl = h * k1[i] - dy;
-        r[0][i] = y0[i];
-        r[1][i] = dy;
-        r[2][i] = bspl;
-        r[3][i] = dy - h * k7[i] - bspl;
-        r[4][i] = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
-    }
-    Dense { t0, h, r }
 }

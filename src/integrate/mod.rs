@@ -1,12 +1,14 @@
-//! Event-triggered Dormand–Prince 5(4) integration.
+//! Event-triggered integration with embedded Runge–Kutta pairs: the
+//! design's Dormand–Prince 5(4) by default, DOP853 and Verner 6(5) beside
+//! it ([`Method`]).
 //!
 //! One integrator core for every phase of every model: a [`System`] gives its
-//! right-hand side and its guards, [`Dopri5::solve`] integrates it from `t0`
+//! right-hand side and its guards, [`Integrator::solve`] integrates it from `t0`
 //! until a terminal event fires or `t_end` is reached, stepping exactly onto
 //! breakpoints (where the right-hand side is not smooth) on the way.
 //!
 //! * Adaptive steps with PI control (Hairer, Nørsett & Wanner, *Solving ODEs
-//!   I*, §II.4; Gustafsson 1991), FSAL, fourth-order dense output.
+//!   I*, §II.4; Gustafsson 1991), FSAL, each pair's own dense output.
 //! * Events: guards are checked at the ends of every accepted step. A guard
 //!   that can dip through zero and back inside one step declares a bound `κ`
 //!   on `|g''|`; it then lies above the chord between two samples less
@@ -20,16 +22,19 @@
 
 mod control;
 mod dense;
-mod dopri5;
 mod events;
+mod integrator;
+mod method;
 mod options;
 mod outcome;
+mod pairs;
 mod system;
 pub(crate) mod tableau;
 
 pub use dense::{Dense, Step};
-pub use dopri5::Dopri5;
 pub use events::{Direction, EventSpec};
+pub use integrator::Integrator;
+pub use method::{Method, UnknownMethod};
 pub use options::Options;
 pub use outcome::{IntegrateError, Outcome, Span, Stats, Stop};
 pub use system::{Observer, State, System, MAX_EVENTS};

@@ -1,8 +1,12 @@
 //! The integrator's tolerances and limits.
 
+use super::method::Method;
+
 /// Tolerances and limits of the integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Options {
+    /// The embedded pair (Dormand–Prince 5(4) by default).
+    pub method: Method,
     /// Relative tolerance of the local error (-).
     pub rtol: f64,
     /// Absolute tolerance of the local error (state units).
@@ -16,7 +20,7 @@ pub struct Options {
     /// [`EventSpec::curvature`](super::EventSpec::curvature)). On by default; off only to show what it
     /// finds.
     pub hidden_crossings: bool,
-    /// Most accepted steps in one call of [`Dopri5::solve`](super::Dopri5::solve).
+    /// Most accepted steps in one call of [`Integrator::solve`](super::Integrator::solve).
     pub max_steps: usize,
     /// How many leading state components enter the error norm. Trailing
     /// components that feed nothing back (quadratures such as a work
@@ -27,10 +31,12 @@ pub struct Options {
 }
 
 impl Options {
-    /// Defaults with the given tolerances: `h_min = 1e-14` s (docs/model.md §3),
-    /// `event_tol = 1e-12` s, hidden crossings searched, 10⁶ steps.
+    /// Defaults with the given tolerances: Dormand–Prince 5(4),
+    /// `h_min = 1e-14` s (docs/model.md §3), `event_tol = 1e-12` s, hidden
+    /// crossings searched, 10⁶ steps.
     pub fn new(rtol: f64, atol: f64) -> Options {
         Options {
+            method: Method::Dp5,
             rtol,
             atol,
             h_min: 1e-14,

@@ -4,7 +4,7 @@
 use super::system::{State, MAX_EVENTS};
 use crate::number::Sig;
 
-/// Where one call of [`Dopri5::solve`](super::Dopri5::solve) must stop or step exactly.
+/// Where one call of [`Integrator::solve`](super::Integrator::solve) must stop or step exactly.
 #[derive(Clone, Copy, Debug)]
 pub struct Span<'a> {
     /// Integrate no further than this time (s).
@@ -17,7 +17,7 @@ pub struct Span<'a> {
     pub h_max: f64,
 }
 
-/// Why [`Dopri5::solve`](super::Dopri5::solve) returned.
+/// Why [`Integrator::solve`](super::Integrator::solve) returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stop {
     /// Terminal event `index` fired.
@@ -26,7 +26,7 @@ pub enum Stop {
     End,
 }
 
-/// The end of one call of [`Dopri5::solve`](super::Dopri5::solve).
+/// The end of one call of [`Integrator::solve`](super::Integrator::solve).
 #[derive(Clone, Copy, Debug)]
 pub struct Outcome<const N: usize> {
     /// Why it stopped.
@@ -36,12 +36,12 @@ pub struct Outcome<const N: usize> {
     /// State at `t`.
     pub y: State<N>,
     /// The step the control proposed next (s), for an integration that goes
-    /// on from here ([`Dopri5::solve_from`](super::Dopri5::solve_from)); NaN
+    /// on from here ([`Integrator::solve_from`](super::Integrator::solve_from)); NaN
     /// when no step was taken.
     pub h_next: f64,
 }
 
-/// Work counters, accumulated over calls until [`Dopri5::reset_stats`](super::Dopri5::reset_stats).
+/// Work counters, accumulated over calls until [`Integrator::reset_stats`](super::Integrator::reset_stats).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Stats {
     /// Right-hand-side evaluations.

@@ -12,7 +12,7 @@ pub type State<const N: usize> = SVector<f64, N>;
 /// Most guards one system may have.
 pub const MAX_EVENTS: usize = 8;
 
-/// A smooth system with guards, integrated by [`Dopri5`](super::Dopri5).
+/// A smooth system with guards, integrated by [`Integrator`](super::Integrator).
 pub trait System<const N: usize> {
     /// `dy = f(t, y)`, written in place.
     fn rhs(&self, t: f64, y: &State<N>, dy: &mut State<N>);

@@ -8,7 +8,7 @@
 //! stance and ascent through the one integrator, the phases handing the
 //! state on at their events. Time starts at 0 at apex `k`, `x` at 0.
 
-use crate::integrate::{Dopri5, IntegrateError, Observer, Options, Span, State, Step, Stop};
+use crate::integrate::{IntegrateError, Integrator, Observer, Options, Span, State, Step, Stop};
 use crate::model::phases::{
     ix, Flight, LegSwing, Phase, Stance, GROUND, N, N_MECHANICS, PEAK_COMPRESSION,
 };
@@ -152,6 +152,8 @@ pub struct StepReport {
     pub step_length: f64,
     /// Right-hand-side evaluations.
     pub rhs_evals: usize,
+    /// The integrator's pair that made them.
+    pub method: crate::integrate::Method,
 }
 
 impl StepReport {
@@ -234,7 +236,7 @@ pub(crate) fn check_step(p: &Params, apex: Apex, u: f64, h_d: f64) -> Result<(),
 #[derive(Clone, Debug)]
 pub struct PoincareMap {
     params: Params,
-    integrator: Dopri5,
+    integrator: Integrator,
     /// Right-hand-side evaluations over every step since the last reset.
     work: usize,
 }
@@ -298,9 +300,9 @@ impl PoincareMap {
     pub fn new(params: Params) -> PoincareMap {
         PoincareMap {
             params,
-            integrator: Dopri5::new(Options {
+            integrator: Integrator::new(Options {
                 error_components: crate::model::phases::N_MECHANICS,
-                ..Options::new(params.rtol, params.atol)
+                ..params.integrator_options()
             }),
             work: 0,
         }
@@ -472,6 +474,7 @@ impl PoincareMap {
             spring_loss: 0.5 * p.k * s_lo * s_lo,
             step_length: y_ap[ix::X],
             rhs_evals: self.integrator.stats().rhs_evals,
+            method: self.integrator.options().method,
         })
     }
 

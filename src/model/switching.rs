@@ -30,7 +30,7 @@
 //! thrust can lift the body again and steps keep the cap
 //! [`FLIGHT_H_MAX`].
 
-use crate::integrate::{Dopri5, Observer, Span, State, Stop, System, MAX_EVENTS};
+use crate::integrate::{Integrator, Observer, Span, State, Stop, System, MAX_EVENTS};
 use crate::model::map::{MapError, FLIGHT_H_MAX, PHASE_TIMEOUT};
 use crate::model::phases::{Flight, Phase, ThrustBranch, TRANSITION};
 
@@ -85,7 +85,7 @@ pub(crate) fn flight_h_max(flight: &Flight) -> f64 {
 /// time and state.
 #[allow(clippy::too_many_arguments, reason = "one phase's whole set-up")]
 pub(crate) fn integrate_flight<const M: usize, S, O>(
-    integrator: &mut Dopri5,
+    integrator: &mut Integrator,
     sys: &S,
     t0: f64,
     y0: State<M>,

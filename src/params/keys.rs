@@ -51,6 +51,7 @@ pub(super) enum Field {
     CDown,
     Bezier,
     Swing,
+    Method,
     Rtol,
     Atol,
     FootMass,
@@ -114,6 +115,12 @@ pub const KEYS: &[ParamInfo] = &[
         "-",
         "swing mode: bezier, or hold = canonical SLIP",
         Field::Swing,
+    ),
+    row(
+        "method",
+        "-",
+        "integration pair: dp5 (Dormand–Prince 5(4), default), dop853 or vern65",
+        Field::Method,
     ),
     row("rtol", "-", "relative integration tolerance", Field::Rtol),
     row(

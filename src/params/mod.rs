@@ -15,6 +15,7 @@
 use std::path::PathBuf;
 
 use crate::controller::swing::{Bezier, Swing};
+use crate::integrate::Method;
 use crate::ErrorClass;
 
 mod keys;
@@ -67,6 +68,9 @@ pub struct Params {
     pub bezier: Bezier,
     /// Swing mode.
     pub swing: Swing,
+    /// The integrator's embedded pair (Dormand–Prince 5(4) by default).
+    /// Each pair has its own default tolerances ([`Params::with_method`]).
+    pub method: Method,
     /// Relative integration tolerance (-). Must be in `[1e-14, 1)`: below
     /// about 100 ulp no step can meet it.
     pub rtol: f64,
@@ -157,6 +161,7 @@ impl Params {
             c_down: 0.8,
             bezier: Bezier::CUBIC,
             swing: Swing::Bezier,
+            method: Method::Dp5,
             rtol: 1e-10,
             atol: 1e-12,
             foot_mass: 0.1,
@@ -172,6 +177,32 @@ impl Params {
             attitude_kd: 75.0,
             attitude_ki: 15625.0,
             stance_attitude: StanceAttitude::Free,
+        }
+    }
+
+    /// The same parameters integrated with `method`. A tolerance that holds
+    /// the current method's default ([`Method::default_tolerances`]) takes
+    /// the new method's; one set to anything else is kept. So in a file or a
+    /// series of `--set`, `method` may come before or after `rtol`, and an
+    /// explicit `rtol` wins — unless it was set, before `method`, to exactly
+    /// the old method's default.
+    pub fn with_method(self, method: Method) -> Params {
+        let (rtol0, atol0) = self.method.default_tolerances();
+        let (rtol1, atol1) = method.default_tolerances();
+        Params {
+            method,
+            rtol: if self.rtol == rtol0 { rtol1 } else { self.rtol },
+            atol: if self.atol == atol0 { atol1 } else { self.atol },
+            ..self
+        }
+    }
+
+    /// The integrator's options for these parameters: the pair and the
+    /// tolerances, the other limits at their defaults.
+    pub fn integrator_options(&self) -> crate::integrate::Options {
+        crate::integrate::Options {
+            method: self.method,
+            ..crate::integrate::Options::new(self.rtol, self.atol)
         }
     }
 

@@ -97,7 +97,7 @@ impl Params {
                     }),
                 }
             }
-            Field::Swing => Ok(()),
+            Field::Swing | Field::Method => Ok(()),
             Field::Rtol => rule(
                 key,
                 self.rtol,

@@ -6,12 +6,15 @@ use std::path::Path;
 use super::keys::{bad_value, number, parse_angle, toml_float, Field, ParamInfo, KEYS};
 use super::{ParamError, Params, StanceAttitude};
 use crate::controller::swing::{Bezier, Swing};
+use crate::integrate::Method;
 
 impl Params {
     /// Sets one parameter from a TOML value: the single path by which files
     /// and `--set` change the struct. Float keys take TOML floats or integers;
     /// `theta_n` also takes a string for [`parse_angle`] (`"10deg"`); `bezier`
     /// takes an array of 2 to 8 numbers; `swing` takes `"bezier"` or `"hold"`;
+    /// `method` takes `"dp5"`, `"dop853"` or `"vern65"` (see
+    /// [`Params::with_method`] for the tolerances it changes);
     /// `stance_attitude` takes `"free"` or `"track"`. Does not validate.
     pub fn set_value(&mut self, key: &str, value: &toml::Value) -> Result<(), ParamError> {
         let info = ParamInfo::lookup(key).ok_or_else(|| ParamError::UnknownKey {
@@ -55,6 +58,13 @@ impl Params {
                     .into_iter()
                     .find(|mode| value.as_str() == Some(mode.name()))
                     .ok_or_else(|| bad_value(key, value, "\"bezier\" or \"hold\""))?;
+            }
+            Field::Method => {
+                let method = value
+                    .as_str()
+                    .and_then(|s| s.parse::<Method>().ok())
+                    .ok_or_else(|| bad_value(key, value, "\"dp5\", \"dop853\" or \"vern65\""))?;
+                *self = self.with_method(method);
             }
             Field::Rtol => self.rtol = number(key, value)?,
             Field::Atol => self.atol = number(key, value)?,
@@ -222,6 +232,7 @@ impl Params {
                         format!("[{}]", coeffs.join(", "))
                     }
                     Field::Swing => format!("\"{}\"", self.swing.name()),
+                    Field::Method => format!("\"{}\"", self.method.name()),
                     Field::Rtol => toml_float(self.rtol),
                     Field::Atol => toml_float(self.atol),
                     Field::FootMass => toml_float(self.foot_mass),

@@ -51,7 +51,7 @@ use crate::controller::energy::EnergyShaping;
 use crate::controller::swing::LegSwing;
 use crate::controller::Phase;
 use crate::integrate::{
-    Direction, Dopri5, EventSpec, IntegrateError, Observer, Options, Span, Step, Stop, System,
+    Direction, EventSpec, IntegrateError, Integrator, Observer, Options, Span, Step, Stop, System,
     MAX_EVENTS,
 };
 use crate::model::map::{check_step, Apex, ApexMap, MapError, StepReport, PHASE_TIMEOUT};
@@ -78,7 +78,7 @@ pub struct RigidMap {
     params: Params,
     model: RigidModel,
     inertia: [f64; 3],
-    integrator: Dopri5,
+    integrator: Integrator,
     /// Right-hand-side evaluations over every step since the last reset.
     work: usize,
 }
@@ -397,13 +397,16 @@ impl RigidMap {
     /// controller of `params` (its thrust bounds, CLF, swing).
     pub fn with_model(params: &Params, rigid: RigidParams) -> Result<RigidMap, RigidParamError> {
         rigid.validate()?;
-        let mut opts = Options::new(rigid.rtol, rigid.atol);
+        let mut opts = Options {
+            method: rigid.method,
+            ..Options::new(rigid.rtol, rigid.atol)
+        };
         opts.error_components = N_ERROR;
         Ok(RigidMap {
             params: *params,
             model: RigidModel::new(rigid),
             inertia: loop_inertia(&rigid),
-            integrator: Dopri5::new(opts),
+            integrator: Integrator::new(opts),
             work: 0,
         })
     }
@@ -425,7 +428,7 @@ impl RigidMap {
     }
 
     fn integrate<S: System<NM>, O: Observer<NM>>(
-        integrator: &mut Dopri5,
+        integrator: &mut Integrator,
         sys: &S,
         t: f64,
         y: MapState,
@@ -589,6 +592,7 @@ impl RigidMap {
             spring_loss: 0.0,
             step_length: c.x,
             rhs_evals: integrator.stats().rhs_evals,
+            method: integrator.options().method,
         })
     }
 }

@@ -39,6 +39,8 @@ pub struct RigidParams {
     pub stance_attitude: StanceAttitude,
     /// Baumgarte rate `α` of the stance constraint (1/s). Must be ≥ 0.
     pub baumgarte: f64,
+    /// The integrator's embedded pair.
+    pub method: crate::integrate::Method,
     /// Relative integration tolerance (-). Must be > 0.
     pub rtol: f64,
     /// Absolute integration tolerance (state units). Must be > 0.
@@ -131,6 +133,7 @@ impl RigidParams {
             attitude: AttitudeGains::of(p),
             stance_attitude: p.stance_attitude,
             baumgarte: 50.0,
+            method: p.method,
             rtol: p.rtol,
             atol: p.atol,
         }

@@ -1,5 +1,5 @@
 //! The rigid model as a [`Plant`](crate::sim::Plant): the structure of the
-//! SLIP plant ([`SlipPlant`](crate::sim::SlipPlant)) — one Dopri5 system per
+//! SLIP plant ([`SlipPlant`](crate::sim::SlipPlant)) — one Integrator system per
 //! phase, events on the dense output, the ground under the foot — with the
 //! attitude loop updating the rotor thrusts at its own rate.
 //!
@@ -30,7 +30,7 @@ use super::model::{self, ix, Contact, Inputs, Kinematics, RigidModel, RigidState
 use super::{RigidParams, StanceAttitude};
 use crate::controller::{Command, Phase};
 use crate::integrate::{
-    Direction, Dopri5, EventSpec, Observer, Options, Span, Stop, System, MAX_EVENTS,
+    Direction, EventSpec, Integrator, Observer, Options, Span, Stop, System, MAX_EVENTS,
 };
 use crate::sim::{Ground, PlantEvent, SimError, Snapshot, Stretch};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -136,7 +136,7 @@ pub struct RigidPlant {
     t: f64,
     mode: Mode,
     phase_start: f64,
-    solver: Dopri5,
+    solver: Integrator,
     attitude: AttitudeLoop,
     rotors: RotorCommand,
     /// Attitude-loop periods done.
@@ -182,7 +182,10 @@ impl RigidPlant {
         let model = RigidModel::new(*params);
         let y = start.state(&model);
         let q = start.attitude;
-        let mut opts = Options::new(params.rtol, params.atol);
+        let mut opts = Options {
+            method: params.method,
+            ..Options::new(params.rtol, params.atol)
+        };
         opts.error_components = N_ERROR;
         let mut plant = RigidPlant {
             model,
@@ -194,7 +197,7 @@ impl RigidPlant {
                 pin: Vector3::zeros(),
             },
             phase_start: 0.0,
-            solver: Dopri5::new(opts),
+            solver: Integrator::new(opts),
             attitude: AttitudeLoop::new(params, q),
             rotors: RotorCommand::default(),
             loop_ticks: 0,

@@ -27,9 +27,7 @@
 
 use super::{Ground, PlantEvent, SimError, Snapshot, Stretch};
 use crate::controller::{self, Command, Phase};
-use crate::integrate::{
-    Direction, Dopri5, EventSpec, Options, Span, State, Stop, System, MAX_EVENTS,
-};
+use crate::integrate::{Direction, EventSpec, Integrator, Span, State, Stop, System, MAX_EVENTS};
 use crate::params::Params;
 
 /// Size of the plant state.
@@ -84,7 +82,7 @@ pub struct SlipPlant {
     t: f64,
     mode: Mode,
     phase_start: f64,
-    solver: Dopri5,
+    solver: Integrator,
 }
 
 /// Flight right-hand side with the tick's command and force held.
@@ -259,7 +257,7 @@ impl SlipPlant {
         y[ix::V] = velocity[0];
         y[ix::V + 1] = velocity[1];
         y[ix::THETA] = params.theta_n;
-        let mut opts = Options::new(params.rtol, params.atol);
+        let mut opts = params.integrator_options();
         opts.error_components = N_ERROR;
         let mut plant = SlipPlant {
             params: *params,
@@ -269,7 +267,7 @@ impl SlipPlant {
             t: 0.0,
             mode: Mode::Stance { foot: [0.0; 3] },
             phase_start: 0.0,
-            solver: Dopri5::new(opts),
+            solver: Integrator::new(opts),
         };
         // Start at the apex: descent over the ground under the foot.
         plant.mode = Mode::Flight(Flight::Descent(plant.stretch_under_foot()));

@@ -200,6 +200,7 @@ impl<'a> Sidecar<'a> {
             params: params_value,
             grid,
             tolerances: serde_json::json!({
+                "method": params.method,
                 "rtol": params.rtol,
                 "atol": params.atol,
                 "residual_tol": s.tol,

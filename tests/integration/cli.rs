@@ -466,6 +466,7 @@ fn orbit_json_is_complete_and_consistent() {
         "thrust_impulse",
         "step_length",
         "rhs_evals",
+        "method",
     ];
     let object = v.as_object().expect("orbit JSON is not an object");
     for key in keys {
@@ -579,6 +580,7 @@ fn map_json_keys_and_degree_parser() {
         "thrust_impulse",
         "step_length",
         "rhs_evals",
+        "method",
     ];
     for key in keys {
         assert!(

@@ -312,7 +312,7 @@ fn the_canonical_model_takes_only_the_tolerances() {
     };
     let out = run(&["--set", "k=1000"]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("rtol and atol"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("rtol, atol and the method"));
     let out = run(&["--set", "rtol=2"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("rtol"));

@@ -7,7 +7,7 @@
 
 use slipsearch::analysis::design::{DesignError, Oscillator, SweepSpec, VerticalHop};
 use slipsearch::integrate::{
-    Direction, Dopri5, EventSpec, Options, Span, State, Stop, System, MAX_EVENTS,
+    Direction, EventSpec, Integrator, Options, Span, State, Stop, System, MAX_EVENTS,
 };
 use slipsearch::params::Params;
 use slipsearch::ErrorClass;
@@ -98,7 +98,7 @@ struct Reference {
 }
 
 fn integrate(hop: VerticalHop, h: f64, f_hi: f64) -> Reference {
-    let mut ig = Dopri5::new(Options {
+    let mut ig = Integrator::new(Options {
         event_tol: EVENT_TOL,
         ..Options::new(RTOL, ATOL)
     });
@@ -192,7 +192,7 @@ fn oscillator_matches_integration_in_every_damping_case() {
     for (sigma, w2) in [(3.0, 1939.4), (100.0, 1e4), (150.0, 1e4), (5000.0, 1e4)] {
         let osc = Oscillator::new(sigma, w2);
         let (y0, v0) = (-0.03, 2.5);
-        let mut ig = Dopri5::new(Options::new(RTOL, ATOL));
+        let mut ig = Integrator::new(Options::new(RTOL, ATOL));
         let mut y = State::<3>::new(y0, v0, 0.0);
         let mut t = 0.0;
         for i in 1..=20 {

@@ -1,9 +1,10 @@
 //! The integrator on problems with known answers (harmonic oscillator,
-//! ballistic flight, a guard that crosses zero twice inside one step).
+//! ballistic flight, a guard that crosses zero twice inside one step,
+//! polynomials its dense output must reproduce), with each pair.
 
 use slipsearch::integrate::{
-    Direction, Dopri5, EventSpec, IntegrateError, Observer, Options, Span, State, Step, Stop,
-    System, MAX_EVENTS,
+    Direction, EventSpec, IntegrateError, Integrator, Method, Observer, Options, Span, State, Step,
+    Stop, System, MAX_EVENTS,
 };
 use std::f64::consts::PI;
 
@@ -39,6 +40,36 @@ impl System<2> for Ballistic {
     }
 }
 
+/// An integrator with `method` at the given tolerances.
+fn integrator(method: Method, rtol: f64, atol: f64) -> Integrator {
+    Integrator::new(Options {
+        method,
+        ..Options::new(rtol, atol)
+    })
+}
+
+/// How closely `method`'s dense output reproduces a polynomial of its
+/// order, relative to the step's `h |f|`: rounding only, ~1e-15 for the
+/// Dormand–Prince pairs; Verner's interpolant has coefficients up to ~4e3
+/// in magnitude that cancel, which leaves ~1e-11 of rounding in `f64`
+/// (`integrate::tableau::vern65`'s order tests see the same residuals).
+fn rounding_floor(method: Method) -> f64 {
+    match method {
+        Method::Vern65 => 2e-11,
+        _ => 1e-14,
+    }
+}
+
+/// The event time accuracy (s) on the test problems here, whose steps are
+/// up to 0.5 s long with slopes up to 10: the event tolerance 1e-12 s, or
+/// Verner's interpolant's rounding floor.
+fn event_tol(method: Method) -> f64 {
+    match method {
+        Method::Vern65 => 1e-11,
+        _ => 1e-12,
+    }
+}
+
 fn span(t_end: f64, h_max: f64) -> Span<'static> {
     Span {
         t_end,
@@ -51,9 +82,13 @@ fn span(t_end: f64, h_max: f64) -> Span<'static> {
 fn harmonic_global_error_within_tolerance() {
     // One period; the global error must stay within the tolerance asked
     // for (rtol · |y| + atol), for three tolerances.
-    for &(rtol, atol) in &[(1e-6, 1e-8), (1e-8, 1e-10), (1e-10, 1e-12)] {
+    for (method, &(rtol, atol)) in Method::ALL.iter().flat_map(|&m| {
+        [(1e-6, 1e-8), (1e-8, 1e-10), (1e-10, 1e-12)]
+            .iter()
+            .map(move |t| (m, t))
+    }) {
         let sys = Harmonic { omega: 2.0 * PI };
-        let mut ig = Dopri5::new(Options::new(rtol, atol));
+        let mut ig = integrator(method, rtol, atol);
         let out = ig
             .solve(
                 &sys,
@@ -66,14 +101,20 @@ fn harmonic_global_error_within_tolerance() {
         assert_eq!(out.stop, Stop::End);
         assert_eq!(out.t, 1.0);
         println!(
-            "rtol {rtol:e}: errors {:e} {:e}",
+            "{method} rtol {rtol:e}: errors {:e} {:e}",
             (out.y[0] - 1.0).abs(),
             out.y[1].abs() / (2.0 * PI)
         );
         let err_x = (out.y[0] - 1.0).abs();
         let err_v = out.y[1].abs() / (2.0 * PI);
-        assert!(err_x <= rtol + atol, "rtol {rtol}: x error {err_x:e}");
-        assert!(err_v <= rtol + atol, "rtol {rtol}: v error {err_v:e}");
+        assert!(
+            err_x <= rtol + atol,
+            "{method} rtol {rtol}: x error {err_x:e}"
+        );
+        assert!(
+            err_v <= rtol + atol,
+            "{method} rtol {rtol}: v error {err_v:e}"
+        );
     }
 }
 
@@ -81,7 +122,7 @@ fn harmonic_global_error_within_tolerance() {
 fn harmonic_step_counts_pinned() {
     // Pinned so that a change to the step control or tableau shows.
     let sys = Harmonic { omega: 2.0 * PI };
-    let mut ig = Dopri5::new(Options::new(1e-10, 1e-12));
+    let mut ig = Integrator::new(Options::new(1e-10, 1e-12));
     ig.solve(
         &sys,
         0.0,
@@ -101,15 +142,130 @@ const PINNED_ACCEPTED: usize = 214;
 const PINNED_REJECTED: usize = 1;
 const PINNED_EVALS: usize = 1292;
 
+/// On a smooth problem at a tight tolerance the higher orders pay: DOP853
+/// needs fewer evaluations than Verner 6(5), which needs fewer than DP5
+/// (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.10: the 8th-order
+/// pair wins below about 1e-7).
+#[test]
+fn higher_orders_take_fewer_evaluations_when_tight() {
+    let sys = Harmonic { omega: 2.0 * PI };
+    let evals = Method::ALL.map(|m| {
+        let mut ig = integrator(m, 1e-11, 1e-13);
+        ig.solve(
+            &sys,
+            0.0,
+            State::<2>::new(1.0, 0.0),
+            span(1.0, f64::INFINITY),
+            &mut (),
+        )
+        .unwrap();
+        ig.stats().rhs_evals
+    });
+    println!("dp5, dop853, vern65: {evals:?}");
+    let [dp5, dop853, vern65] = evals;
+    assert!(dop853 < vern65 && vern65 < dp5, "{evals:?}");
+}
+
+/// `y' = (q + 1) t^q` has the solution `y = t^(q+1)`: a pair whose dense
+/// output is of order `p` reproduces it inside every step up to rounding
+/// for `q + 1 ≤ p`, and not for `q + 1 = p + 1` (so the order is what the
+/// pair claims, not more). DP5's interpolant is of order 4, Verner's of 6,
+/// DOP853's of 7.
+#[test]
+fn dense_output_is_exact_for_polynomials_of_its_order() {
+    struct Power(i32);
+    impl System<1> for Power {
+        fn rhs(&self, t: f64, _y: &State<1>, dy: &mut State<1>) {
+            dy[0] = f64::from(self.0 + 1) * t.powi(self.0);
+        }
+    }
+    struct Worst {
+        degree: i32,
+        err: f64,
+    }
+    impl Observer<1> for Worst {
+        fn step(&mut self, s: &Step<'_, 1>) {
+            let d = s.dense();
+            for j in 1..8 {
+                let t = s.t0() + (s.t1() - s.t0()) * f64::from(j) / 8.0;
+                self.err = self.err.max((d.eval(t)[0] - t.powi(self.degree)).abs());
+            }
+        }
+    }
+    for (method, order) in [(Method::Dp5, 4), (Method::Vern65, 6), (Method::Dop853, 7)] {
+        let worst = |degree: i32| {
+            let mut w = Worst { degree, err: 0.0 };
+            // Coarse steps (h ≤ 0.25) so that a missing order shows.
+            integrator(method, 1e-3, 1e-3)
+                .solve(
+                    &Power(degree - 1),
+                    0.0,
+                    State::<1>::new(0.0),
+                    span(1.0, 0.25),
+                    &mut w,
+                )
+                .unwrap();
+            w.err
+        };
+        let (exact, next) = (worst(order), worst(order + 1));
+        println!(
+            "{method}: degree {order} {exact:e}, degree {} {next:e}",
+            order + 1
+        );
+        assert!(
+            exact < rounding_floor(method),
+            "{method}: degree {order} off by {exact:e}"
+        );
+        assert!(
+            next > 100.0 * rounding_floor(method),
+            "{method}: degree {} off by only {next:e}",
+            order + 1
+        );
+    }
+}
+
+/// Between step ends the dense output of each pair follows `cos 2πt` to
+/// within a few times the tolerance.
+#[test]
+fn dense_output_follows_the_harmonic_oscillator() {
+    struct Worst(f64);
+    impl Observer<2> for Worst {
+        fn step(&mut self, s: &Step<'_, 2>) {
+            let d = s.dense();
+            for j in 1..10 {
+                let t = s.t0() + (s.t1() - s.t0()) * f64::from(j) / 10.0;
+                self.0 = self.0.max((d.eval(t)[0] - (2.0 * PI * t).cos()).abs());
+            }
+        }
+    }
+    for method in Method::ALL {
+        let mut w = Worst(0.0);
+        integrator(method, 1e-8, 1e-10)
+            .solve(
+                &Harmonic { omega: 2.0 * PI },
+                0.0,
+                State::<2>::new(1.0, 0.0),
+                span(1.0, f64::INFINITY),
+                &mut w,
+            )
+            .unwrap();
+        println!("{method}: dense error {:e}", w.0);
+        assert!(w.0 <= 1e-7, "{method}: dense error {:e}", w.0);
+    }
+}
+
 #[test]
 fn ballistic_touchdown_exact() {
-    // z(t) = z0 + v0 t − g t²/2 is a quadratic, which the fourth-order dense
+    // z(t) = z0 + v0 t − g t²/2 is a quadratic, which every pair's dense
     // output reproduces exactly: the touchdown time is exact up to the
-    // event tolerance of 1e-12 s.
+    // event tolerance of 1e-12 s (Verner's rounding floor for vern65).
     let (g, z0, v0): (f64, f64, f64) = (9.81, 1.1, 0.7);
     let exact = (v0 + (v0 * v0 + 2.0 * g * z0).sqrt()) / g;
-    for &h_max in &[f64::INFINITY, 0.05] {
-        let mut ig = Dopri5::new(Options::new(1e-10, 1e-12));
+    for (method, h_max) in Method::ALL
+        .into_iter()
+        .flat_map(|m| [(m, f64::INFINITY), (m, 0.05)])
+    {
+        let mut ig = integrator(method, 1e-10, 1e-12);
         let out = ig
             .solve(
                 &Ballistic { g },
@@ -121,12 +277,12 @@ fn ballistic_touchdown_exact() {
             .unwrap();
         assert_eq!(out.stop, Stop::Event(0));
         assert!(
-            (out.t - exact).abs() <= 1e-12,
-            "h_max {h_max}: {} vs {exact}",
+            (out.t - exact).abs() <= event_tol(method),
+            "{method} h_max {h_max}: {} vs {exact}",
             out.t
         );
         // Reported on the far side of the crossing.
-        assert!(out.y[0] <= 0.0 && out.y[0] > -1e-11);
+        assert!(out.y[0] <= 0.0 && out.y[0] > -10.0 * event_tol(method));
     }
 }
 
@@ -186,57 +342,61 @@ fn double_crossing_inside_one_step() {
             Dip.guards(t, y, g);
         }
     }
-    let mut ig = Dopri5::new(Options::new(1e-10, 1e-12));
-    let mut rec = Record::default();
-    let out = ig
-        .solve(
-            &Either,
-            0.0,
-            State::<1>::new(0.0),
-            span(1.0, 0.05),
-            &mut rec,
-        )
-        .unwrap();
-    assert_eq!(out.stop, Stop::End);
-    assert_eq!(rec.events.len(), 2, "{:?}", rec.events);
-    assert!((rec.events[0].1 - DIP_DOWN).abs() <= 1e-12);
-    assert!((rec.events[1].1 - DIP_UP).abs() <= 1e-12);
-    // Both crossings lie inside one accepted step.
-    assert!(rec.steps.iter().any(|&(a, b)| a < DIP_DOWN && DIP_UP < b));
+    for method in Method::ALL {
+        let mut ig = integrator(method, 1e-10, 1e-12);
+        let mut rec = Record::default();
+        let out = ig
+            .solve(
+                &Either,
+                0.0,
+                State::<1>::new(0.0),
+                span(1.0, 0.05),
+                &mut rec,
+            )
+            .unwrap();
+        assert_eq!(out.stop, Stop::End);
+        assert_eq!(rec.events.len(), 2, "{method}: {:?}", rec.events);
+        assert!((rec.events[0].1 - DIP_DOWN).abs() <= 1e-12, "{method}");
+        assert!((rec.events[1].1 - DIP_UP).abs() <= 1e-12, "{method}");
+        // Both crossings lie inside one accepted step.
+        assert!(rec.steps.iter().any(|&(a, b)| a < DIP_DOWN && DIP_UP < b));
 
-    // With it: the downward crossing stops the integration.
-    let mut ig = Dopri5::new(Options::new(1e-10, 1e-12));
-    let out = ig
-        .solve(&Dip, 0.0, State::<1>::new(0.0), span(1.0, 0.05), &mut ())
-        .unwrap();
-    assert_eq!(out.stop, Stop::Event(0));
-    assert!((out.t - DIP_DOWN).abs() <= 1e-12, "{}", out.t);
-    assert!((out.y[0] - DIP_DOWN).abs() <= 1e-12);
+        // With it: the downward crossing stops the integration.
+        let mut ig = integrator(method, 1e-10, 1e-12);
+        let out = ig
+            .solve(&Dip, 0.0, State::<1>::new(0.0), span(1.0, 0.05), &mut ())
+            .unwrap();
+        assert_eq!(out.stop, Stop::Event(0));
+        assert!((out.t - DIP_DOWN).abs() <= 1e-12, "{method}: {}", out.t);
+        assert!((out.y[0] - DIP_DOWN).abs() <= 1e-12, "{method}");
+    }
 }
 
 #[test]
 fn breakpoints_are_hit_exactly() {
     let sys = Harmonic { omega: 1.0 };
-    let mut ig = Dopri5::new(Options::new(1e-8, 1e-10));
-    let mut rec = Record::default();
     let bps = [0.123456789, 0.5];
-    ig.solve(
-        &sys,
-        0.0,
-        State::<2>::new(1.0, 0.0),
-        Span {
-            t_end: 1.0,
-            breakpoints: &bps,
-            h_max: f64::INFINITY,
-        },
-        &mut rec,
-    )
-    .unwrap();
-    for b in bps {
-        assert!(
-            rec.steps.iter().any(|&(_, t1)| t1 == b),
-            "breakpoint {b} not hit"
-        );
+    for method in Method::ALL {
+        let mut rec = Record::default();
+        integrator(method, 1e-8, 1e-10)
+            .solve(
+                &sys,
+                0.0,
+                State::<2>::new(1.0, 0.0),
+                Span {
+                    t_end: 1.0,
+                    breakpoints: &bps,
+                    h_max: f64::INFINITY,
+                },
+                &mut rec,
+            )
+            .unwrap();
+        for b in bps {
+            assert!(
+                rec.steps.iter().any(|&(_, t1)| t1 == b),
+                "{method}: breakpoint {b} not hit"
+            );
+        }
     }
 }
 
@@ -250,22 +410,28 @@ fn blow_up_is_a_typed_error() {
             dy[0] = y[0] * y[0];
         }
     }
-    let mut ig = Dopri5::new(Options::new(1e-10, 1e-12));
-    let err = ig
-        .solve(
-            &Riccati,
-            0.0,
-            State::<1>::new(1.0),
-            span(2.0, f64::INFINITY),
-            &mut (),
-        )
-        .unwrap_err();
-    match err {
-        IntegrateError::StepSizeTooSmall { t, h } => {
-            assert!((t - 1.0).abs() < 1e-6 && h < 1e-14, "t = {t}, h = {h}")
+    for method in Method::ALL {
+        let err = integrator(method, 1e-10, 1e-12)
+            .solve(
+                &Riccati,
+                0.0,
+                State::<1>::new(1.0),
+                span(2.0, f64::INFINITY),
+                &mut (),
+            )
+            .unwrap_err();
+        match err {
+            IntegrateError::StepSizeTooSmall { t, h } => {
+                assert!(
+                    (t - 1.0).abs() < 1e-6 && h < 1e-14,
+                    "{method}: t = {t}, h = {h}"
+                )
+            }
+            IntegrateError::NonFinite { t } => {
+                assert!((t - 1.0).abs() < 1e-6, "{method}: t = {t}")
+            }
+            other => panic!("{method}: unexpected {other:?}"),
         }
-        IntegrateError::NonFinite { t } => assert!((t - 1.0).abs() < 1e-6, "t = {t}"),
-        other => panic!("unexpected {other:?}"),
     }
 }
 
@@ -289,9 +455,12 @@ fn short_shallow_dip_is_found() {
             g[0] = (t - self.down) * (t - self.down - WIDTH);
         }
     }
-    for i in 0..50 {
+    for (method, i) in Method::ALL
+        .into_iter()
+        .flat_map(|m| (0..50).map(move |i| (m, i)))
+    {
         let down = 0.4 + 0.0013 * i as f64;
-        let mut ig = Dopri5::new(Options::new(1e-10, 1e-12));
+        let mut ig = integrator(method, 1e-10, 1e-12);
         let out = ig
             .solve(
                 &Short { down },
@@ -301,7 +470,11 @@ fn short_shallow_dip_is_found() {
                 &mut (),
             )
             .unwrap();
-        assert_eq!(out.stop, Stop::Event(0), "dip at {down} missed");
-        assert!((out.t - down).abs() <= 1e-12, "{} vs {down}", out.t);
+        assert_eq!(out.stop, Stop::Event(0), "{method}: dip at {down} missed");
+        assert!(
+            (out.t - down).abs() <= 1e-12,
+            "{method}: {} vs {down}",
+            out.t
+        );
     }
 }

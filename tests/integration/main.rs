@@ -30,6 +30,7 @@ mod hardening;
 mod identify;
 mod integrator;
 mod jacobian;
+mod methods;
 mod orbit;
 mod outputs;
 mod params;

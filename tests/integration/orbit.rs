@@ -260,7 +260,7 @@ const PINNED_MAP_EVALS: usize = 1768;
 /// of the same flight on a 10 µs grid.
 #[test]
 fn touchdown_on_a_swing_dip_is_found() {
-    use slipsearch::integrate::{Dopri5, Options, Span, State, Stop, System};
+    use slipsearch::integrate::{Integrator, Options, Span, State, Stop, System};
     use slipsearch::model::map::FLIGHT_H_MAX;
     use slipsearch::model::phases::{Flight, LegSwing, N};
     // Without thrust the flight is a polynomial and the step control takes
@@ -296,7 +296,7 @@ fn touchdown_on_a_swing_dip_is_found() {
 
     // The descent as the map integrates it: same options, breakpoint, step
     // bound.
-    let mut ig = Dopri5::new(Options::new(p.rtol, p.atol));
+    let mut ig = Integrator::new(Options::new(p.rtol, p.atol));
     let mut y0 = State::<N>::zeros();
     y0[1] = z0;
     let span = Span {
@@ -310,7 +310,7 @@ fn touchdown_on_a_swing_dip_is_found() {
     // Without the search for hidden crossings the step passes over the dip.
     let mut blind = Options::new(p.rtol, p.atol);
     blind.hidden_crossings = false;
-    let out = Dopri5::new(blind)
+    let out = Integrator::new(blind)
         .solve(&flight, 0.0, y0, span, &mut ())
         .unwrap();
     assert!(

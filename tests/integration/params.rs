@@ -3,13 +3,14 @@
 use std::path::{Path, PathBuf};
 
 use slipsearch::controller::swing::{Bezier, Swing};
+use slipsearch::integrate::Method;
 use slipsearch::params::{parse_angle, ParamError, Params, StanceAttitude, KEYS};
 
 use crate::util::Scratch;
 
 /// The keys of docs/model.md §2, in the order of its table: the SLIP's,
 /// then the rigid plant's.
-const MODEL_KEYS: [&str; 30] = [
+const MODEL_KEYS: [&str; 31] = [
     "m",
     "g",
     "k",
@@ -25,6 +26,8 @@ const MODEL_KEYS: [&str; 30] = [
     "c_down",
     "bezier",
     "swing",
+    // The integrator's pair (issue #14): beside the tolerances it sets.
+    "method",
     "rtol",
     "atol",
     "foot_mass",
@@ -71,6 +74,7 @@ fn modified() -> Params {
         c_down: 1.0,
         bezier: Bezier::new(&[0.0, 0.1, 0.9, 1.0]).unwrap(),
         swing: Swing::Hold,
+        method: Method::Vern65,
         rtol: 3e-11,
         atol: 1.2345678901234566e-13,
         foot_mass: 0.012345678901234567,

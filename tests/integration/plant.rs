@@ -24,7 +24,7 @@ use crate::util::{read_csv, slipsearch, Scratch};
 
 /// The keys of `orbit --json` before plants existed, in order; with
 /// plants, `plant` comes first.
-const ORBIT_KEYS: [&str; 39] = [
+const ORBIT_KEYS: [&str; 40] = [
     "h_d",
     "v_d",
     "converged",
@@ -61,6 +61,7 @@ const ORBIT_KEYS: [&str; 39] = [
     "spring_loss",
     "step_length",
     "rhs_evals",
+    "method",
     "solve_rhs_evals",
     "warnings",
     "warning_kinds",

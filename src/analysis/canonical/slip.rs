@@ -140,6 +140,16 @@ impl CanonicalSlip {
         Ok(forward(report)?.z_next)
     }
 
+    /// The same model integrated with `method` (and its default
+    /// tolerances, [`Params::with_method`]).
+    pub fn with_method(self, method: crate::integrate::Method) -> CanonicalSlip {
+        let params = self.params().with_method(method);
+        CanonicalSlip {
+            map: PoincareMap::new(params),
+            ..self
+        }
+    }
+
     /// The same model integrated at the tolerances `rtol`, `atol` (the
     /// rules of docs/model.md §2), e.g. to see how far a result moves
     /// when they tighten.

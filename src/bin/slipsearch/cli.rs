@@ -3,6 +3,7 @@
 
 use crate::failure::Failure;
 use clap::Args;
+use slipsearch::integrate::Method;
 use slipsearch::io::Files;
 use slipsearch::params::Params;
 use slipsearch::params::StanceAttitude;
@@ -23,6 +24,32 @@ pub(crate) struct ParamArgs {
     /// Override one parameter, e.g. --set k=6000 --set swing=hold (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub(crate) sets: Vec<String>,
+    /// The integrator's embedded pair (the `method` key, applied before
+    /// every --set): with its own default tolerances unless rtol/atol are
+    /// set.
+    #[arg(long = "method", value_enum, value_name = "PAIR")]
+    pub(crate) method: Option<MethodArg>,
+}
+
+/// The pairs of `--method`, as the command line spells them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum MethodArg {
+    /// Dormand–Prince 5(4), the design's RK45 (default; rtol 1e-10).
+    Dp5,
+    /// Dormand–Prince 8(5,3) (DOP853): the fastest at the default accuracy.
+    Dop853,
+    /// Verner's efficient 6(5) pair.
+    Vern65,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Method {
+        match m {
+            MethodArg::Dp5 => Method::Dp5,
+            MethodArg::Dop853 => Method::Dop853,
+            MethodArg::Vern65 => Method::Vern65,
+        }
+    }
 }
 
 /// The parameter flags and `--json`.
@@ -138,9 +165,14 @@ impl PlantArg {
 }
 
 /// The parameters the flags give: the pogox values, then the file, then
-/// each `--set`.
+/// `--method`, then each `--set`.
 pub(crate) fn params(args: &ParamArgs) -> Result<Params, Failure> {
-    Ok(Params::resolve(args.params.as_deref(), &args.sets)?)
+    let method = args.method.map(|m| format!("method={}", Method::from(m)));
+    let sets: Vec<String> = method
+        .into_iter()
+        .chain(args.sets.iter().cloned())
+        .collect();
+    Ok(Params::resolve(args.params.as_deref(), &sets)?)
 }
 
 /// `value` of the option `--name` if it is finite.

@@ -158,6 +158,10 @@ pub const B: [f64; 9] = [
 ];
 
 /// Weights `b̂_i` of the embedded 5th-order solution (uses the FSAL stage).
+#[allow(
+    dead_code,
+    reason = "the stepper uses E = B − BHAT; the tests check BHAT"
+)]
 pub const BHAT: [f64; 9] = [
     124310637869885675646798613.0 / 2890072468789466426596827670.0,
     0.0,

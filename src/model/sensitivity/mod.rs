@@ -35,7 +35,7 @@ mod systems;
 pub use systems::{phi, read_phi, FlightVar, Mat, Row, StanceVar, SwingSens, NP, NV};
 
 use crate::controller::swing::Swing;
-use crate::integrate::{Dopri5, Options, Span, State, Stop};
+use crate::integrate::{Integrator, Options, Span, State, Stop};
 use crate::model::map::{check_step, Apex, MapError, PoincareMap, FLIGHT_H_MAX, PHASE_TIMEOUT};
 use crate::model::phases::{ix, Flight, LegSwing, Phase, Stance, GROUND};
 use crate::model::switching::{integrate_flight, OnChatter};
@@ -152,16 +152,16 @@ fn mech(y: &State<NV>) -> [f64; 4] {
 /// control.
 struct Exact {
     p: Params,
-    integrator: Dopri5,
+    integrator: Integrator,
 }
 
 impl Exact {
     fn new(p: Params) -> Exact {
         Exact {
             p,
-            integrator: Dopri5::new(Options {
+            integrator: Integrator::new(Options {
                 error_components: ERROR_COMPONENTS,
-                ..Options::new(p.rtol, p.atol)
+                ..p.integrator_options()
             }),
         }
     }

@@ -270,7 +270,7 @@ fn run_canonical(
     let p = &args.model_args.params;
     let tolerance = |set: &String| {
         set.split_once('=')
-            .is_some_and(|(k, _)| matches!(k.trim(), "rtol" | "atol"))
+            .is_some_and(|(k, _)| matches!(k.trim(), "rtol" | "atol" | "method"))
     };
     if p.params.is_some()
         || !p.sets.iter().all(tolerance)
@@ -280,7 +280,7 @@ fn run_canonical(
         return Err(Failure::Input(
             "--model seyfarth2003 is the published parameter set at the energy of 5 m/s at 1 m: \
              leave out --params, --height, --vel and every --set but the integration \
-             tolerances rtol and atol"
+             tolerances rtol, atol and the method"
                 .into(),
         ));
     }
@@ -294,7 +294,9 @@ fn run_canonical(
             )));
         }
     }
-    let slip = CanonicalSlip::seyfarth_2003()?.with_tolerances(tol.rtol, tol.atol)?;
+    let slip = CanonicalSlip::seyfarth_2003()?
+        .with_method(tol.method)
+        .with_tolerances(tol.rtol, tol.atol)?;
     let mut branch = CanonicalBranch::new(slip).with_jacobian(method);
     let Some(y0) = branch.start(from)? else {
         return Err(Failure::Solve(format!(

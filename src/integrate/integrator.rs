@@ -1,26 +1,30 @@
-//! The Dormand–Prince 5(4) stepper with PI step control, breakpoints and
-//! event location on the dense output.
+//! The stepper: adaptive steps of an embedded pair with PI step control,
+//! breakpoints and event location on the dense output.
+
+use std::cell::Cell;
 
 use super::control::PiControl;
-use super::dense::{Dense, Step};
+use super::dense::{Dense, Interpolant, Step};
 use super::events;
+use super::method::Method;
 use super::options::Options;
 use super::outcome::{IntegrateError, Outcome, Span, Stats, Stop};
+use super::pairs::{Dop853, Dp5, Pair, Tol, Vern65};
 use super::system::{Observer, State, System, MAX_EVENTS};
-use super::tableau::dp5::*;
 
-/// The Dormand–Prince 5(4) integrator. Holds only options and counters; the
-/// state lives on the stack of [`Dopri5::solve`].
+/// The event-triggered integrator, stepping with the pair of
+/// [`Options::method`]. Holds only options and counters; the state lives on
+/// the stack of [`Integrator::solve`].
 #[derive(Clone, Debug)]
-pub struct Dopri5 {
+pub struct Integrator {
     opts: Options,
     stats: Stats,
 }
 
-impl Dopri5 {
+impl Integrator {
     /// An integrator with the given options.
-    pub fn new(opts: Options) -> Dopri5 {
-        Dopri5 {
+    pub fn new(opts: Options) -> Integrator {
+        Integrator {
             opts,
             stats: Stats::default(),
         }
@@ -59,12 +63,33 @@ impl Dopri5 {
         self.solve_from(sys, t0, y0, span, None, observer)
     }
 
-    /// [`Dopri5::solve`] starting with the step `h0` (s) instead of the
+    /// [`Integrator::solve`] starting with the step `h0` (s) instead of the
     /// estimated initial step, e.g. the [`Outcome::h_next`] of the call that
     /// integrated up to `t0`, when the integration goes on across a point
     /// where only the slope's derivatives jump (a thrust switch). `None`, or
     /// a step that is not a positive number, estimates it.
     pub fn solve_from<const N: usize, S, O>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        y0: State<N>,
+        span: Span<'_>,
+        h0: Option<f64>,
+        observer: &mut O,
+    ) -> Result<Outcome<N>, IntegrateError>
+    where
+        S: System<N>,
+        O: Observer<N> + ?Sized,
+    {
+        match self.opts.method {
+            Method::Dp5 => self.run::<Dp5, N, S, O>(sys, t0, y0, span, h0, observer),
+            Method::Dop853 => self.run::<Dop853, N, S, O>(sys, t0, y0, span, h0, observer),
+            Method::Vern65 => self.run::<Vern65, N, S, O>(sys, t0, y0, span, h0, observer),
+        }
+    }
+
+    /// [`Integrator::solve_from`] with the pair `P`.
+    fn run<P: Pair<N>, const N: usize, S, O>(
         &mut self,
         sys: &S,
         t0: f64,
@@ -107,9 +132,14 @@ impl Dopri5 {
             .peekable();
         let mut h = match h0 {
             Some(h) if h > 0.0 && h.is_finite() => h.min(span.h_max),
-            _ => self.initial_step(sys, t, &y, &f, span.h_max)?,
+            _ => self.initial_step(sys, t, &y, &f, span.h_max, P::ORDER)?,
         };
-        let mut ctl = PiControl::dopri5();
+        let mut ctl = PiControl::new(P::CONTROL);
+        let tol = Tol {
+            rtol: opts.rtol,
+            atol: opts.atol,
+            n_err: opts.error_components.clamp(1, N.max(1)),
+        };
         let mut steps = 0usize;
         loop {
             // The next time that must be hit exactly.
@@ -150,7 +180,9 @@ impl Dopri5 {
             if h < opts.h_min {
                 return Err(IntegrateError::StepSizeTooSmall { t, h });
             }
-            let (y1, f1, err, k) = self.try_step(sys, t, &y, &f, h);
+            let trial = P::attempt(sys, t, &y, &f, h, &tol);
+            self.stats.rhs_evals += P::ATTEMPT_EVALS;
+            let err = trial.err;
             if !err.is_finite() {
                 h *= 0.1;
                 if h < opts.h_min {
@@ -170,24 +202,38 @@ impl Dopri5 {
             self.stats.accepted += 1;
             steps += 1;
             let t1 = if landing { target } else { t + h };
+            let mut evals = 0;
+            let f1 = P::end_slope(sys, t + h, &trial, &mut evals);
+            let y1 = trial.y1;
+            let interp = Accepted::<P, N, S> {
+                sys,
+                t0: t,
+                h,
+                y0: &y,
+                f0: &f,
+                y1: &y1,
+                f1: &f1,
+                stages: &trial.stages,
+                evals: Cell::new(evals),
+            };
             let step = Step {
                 t0: t,
                 t_full: t1,
-                h,
-                y0: &y,
                 y_full: &y1,
-                k1: &f,
-                k: &k,
+                f_full: &f1,
+                interp: &interp,
                 t_end: t1,
                 y_end: &y1,
             };
-            if let Some((index, te, ye)) = self.locate_events(sys, &step, &mut g_prev, observer) {
+            let event = self.locate_events(sys, &step, &mut g_prev, observer);
+            if let Some((index, te, ye)) = event {
                 // The observer sees the step up to the event only.
                 observer.step(&Step {
                     t_end: te,
                     y_end: &ye,
                     ..step
                 });
+                self.stats.rhs_evals += interp.evals.get();
                 return Ok(Outcome {
                     stop: Stop::Event(index),
                     t: te,
@@ -196,6 +242,7 @@ impl Dopri5 {
                 });
             }
             observer.step(&step);
+            self.stats.rhs_evals += interp.evals.get();
             t = t1;
             y = y1;
             f = f1;
@@ -234,77 +281,9 @@ impl Dopri5 {
         sys.rhs(t, y, dy);
     }
 
-    /// One Dormand–Prince step of size `h` from `(t, y)` with slope `f`:
-    /// the new state, its slope (FSAL), the scaled error norm and the
-    /// interior stages needed for dense output. Written as explicit loops
-    /// over the components so that no temporaries are formed.
-    #[inline]
-    fn try_step<const N: usize, S: System<N>>(
-        &mut self,
-        sys: &S,
-        t: f64,
-        y: &State<N>,
-        f: &State<N>,
-        h: f64,
-    ) -> (State<N>, State<N>, f64, [State<N>; 5]) {
-        let k1 = f;
-        let mut k = [State::<N>::zeros(); 6];
-        let mut yt = State::<N>::zeros();
-        // Six evaluations, counted at once.
-        self.stats.rhs_evals += 6;
-        for i in 0..N {
-            yt[i] = y[i] + h * (A21 * k1[i]);
-        }
-        sys.rhs(t + C2 * h, &yt, &mut k[0]);
-        for i in 0..N {
-            yt[i] = y[i] + h * (A31 * k1[i] + A32 * k[0][i]);
-        }
-        sys.rhs(t + C3 * h, &yt, &mut k[1]);
-        for i in 0..N {
-            yt[i] = y[i] + h * (A41 * k1[i] + A42 * k[0][i] + A43 * k[1][i]);
-        }
-        sys.rhs(t + C4 * h, &yt, &mut k[2]);
-        for i in 0..N {
-            yt[i] = y[i] + h * (A51 * k1[i] + A52 * k[0][i] + A53 * k[1][i] + A54 * k[2][i]);
-        }
-        sys.rhs(t + C5 * h, &yt, &mut k[3]);
-        for i in 0..N {
-            yt[i] = y[i]
-                + h * (A61 * k1[i] + A62 * k[0][i] + A63 * k[1][i] + A64 * k[2][i] + A65 * k[3][i]);
-        }
-        sys.rhs(t + h, &yt, &mut k[4]);
-        let mut y1 = State::<N>::zeros();
-        for i in 0..N {
-            y1[i] = y[i]
-                + h * (A71 * k1[i] + A73 * k[1][i] + A74 * k[2][i] + A75 * k[3][i] + A76 * k[4][i]);
-        }
-        sys.rhs(t + h, &y1, &mut k[5]);
-        let (rtol, atol) = (self.opts.rtol, self.opts.atol);
-        let n_err = self.opts.error_components.min(N);
-        let mut sum = 0.0;
-        for i in 0..n_err {
-            let e = h
-                * (E1 * k1[i]
-                    + E3 * k[1][i]
-                    + E4 * k[2][i]
-                    + E5 * k[3][i]
-                    + E6 * k[4][i]
-                    + E7 * k[5][i]);
-            let (a, b) = (y[i].abs(), y1[i].abs());
-            // `f64::max` handles NaN, which costs; a NaN here makes `err`
-            // NaN anyway, and the step is rejected.
-            let sc = atol + rtol * if a > b { a } else { b };
-            let r = e / sc;
-            sum += r * r;
-        }
-        let err = (sum / n_err as f64).sqrt();
-        let [_, k3, k4, k5, k6, k7] = k;
-        (y1, k7, err, [k3, k4, k5, k6, k7])
-    }
-
     /// Initial step size (Hairer, Nørsett & Wanner, §II.4, and `HINIT` of
     /// their DOPRI5): one explicit Euler probe to estimate the second
-    /// derivative.
+    /// derivative; `order` is the pair's.
     fn initial_step<const N: usize, S: System<N>>(
         &mut self,
         sys: &S,
@@ -312,6 +291,7 @@ impl Dopri5 {
         y: &State<N>,
         f: &State<N>,
         h_max: f64,
+        order: i32,
     ) -> Result<f64, IntegrateError> {
         let (rtol, atol) = (self.opts.rtol, self.opts.atol);
         let n_err = self.opts.error_components.min(N);
@@ -335,7 +315,7 @@ impl Dopri5 {
         let h1 = if der12 <= 1e-15 {
             (h * 1e-3).max(1e-6)
         } else {
-            (0.01 / der12).powf(1.0 / 5.0)
+            (0.01 / der12).powf(1.0 / order as f64)
         };
         let h = (100.0 * h).min(h1).min(h_max);
         if h.is_finite() {
@@ -487,4 +467,34 @@ struct Interval {
     ga: [f64; MAX_EVENTS],
     gb: [f64; MAX_EVENTS],
     depth: usize,
+}
+
+/// An accepted step's data, from which its dense output is built on demand.
+struct Accepted<'a, P: Pair<N>, const N: usize, S> {
+    sys: &'a S,
+    t0: f64,
+    h: f64,
+    y0: &'a State<N>,
+    f0: &'a State<N>,
+    y1: &'a State<N>,
+    f1: &'a State<N>,
+    stages: &'a P::Stages,
+    /// Evaluations made for this step beyond the attempt's.
+    evals: Cell<usize>,
+}
+
+impl<P: Pair<N>, const N: usize, S: System<N>> Interpolant<N> for Accepted<'_, P, N, S> {
+    fn dense(&self) -> Dense<N> {
+        P::dense(
+            self.sys,
+            self.t0,
+            self.h,
+            self.y0,
+            self.f0,
+            self.y1,
+            self.f1,
+            self.stages,
+            &self.evals,
+        )
+    }
 }

@@ -1,0 +1,140 @@
+//! The embedded pairs as the stepper sees them: one [`Pair`] per
+//! [`Method`](super::Method), each with its attempt (stages, new state,
+//! scaled error), its slope at the new point, its dense output and its step
+//! control settings. The stepper ([`Integrator`](super::Integrator)) is
+//! generic over the pair, so each is compiled into its own loop.
+
+use std::cell::Cell;
+
+use super::control::ControlSettings;
+use super::dense::Dense;
+use super::system::{State, System};
+
+mod dop853;
+mod dp5;
+mod vern65;
+
+pub(crate) use dop853::Dop853;
+pub(crate) use dp5::Dp5;
+pub(crate) use vern65::Vern65;
+
+/// The tolerances of the error norm.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Tol {
+    pub rtol: f64,
+    pub atol: f64,
+    /// Leading components in the norm (at most `N`, at least 1).
+    pub n_err: usize,
+}
+
+impl Tol {
+    /// The weight `atol + rtol max(|a|, |b|)` of a component that goes from
+    /// `a` to `b`. `f64::max` handles NaN, which costs; a NaN here makes the
+    /// error NaN anyway, and the step is rejected.
+    #[inline(always)]
+    pub fn scale(&self, a: f64, b: f64) -> f64 {
+        let (a, b) = (a.abs(), b.abs());
+        self.atol + self.rtol * if a > b { a } else { b }
+    }
+}
+
+/// One attempted step.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Trial<const N: usize, K> {
+    /// The new state.
+    pub y1: State<N>,
+    /// The scaled error norm (accepted when ≤ 1).
+    pub err: f64,
+    /// The stages, for the end slope and the dense output.
+    pub stages: K,
+}
+
+/// An embedded Runge–Kutta pair.
+pub(crate) trait Pair<const N: usize> {
+    /// The stages an attempt keeps.
+    type Stages: Copy;
+    /// The order that the initial-step estimate assumes (Hairer's `IORD`).
+    const ORDER: i32;
+    /// Right-hand-side evaluations of one attempt.
+    const ATTEMPT_EVALS: usize;
+    /// The PI controller's settings.
+    const CONTROL: ControlSettings;
+
+    /// One step of size `h` from `(t, y)` with slope `f`.
+    fn attempt<S: System<N>>(
+        sys: &S,
+        t: f64,
+        y: &State<N>,
+        f: &State<N>,
+        h: f64,
+        tol: &Tol,
+    ) -> Trial<N, Self::Stages>;
+
+    /// The slope at the end of an accepted step, `f(t + h, y1)`; counts in
+    /// `evals` the evaluations it needed (none for a pair whose last stage
+    /// is that slope).
+    fn end_slope<S: System<N>>(
+        sys: &S,
+        t1: f64,
+        trial: &Trial<N, Self::Stages>,
+        evals: &mut usize,
+    ) -> State<N>;
+
+    /// The dense output of an accepted step; counts in `evals` the
+    /// evaluations its extra stages needed.
+    #[allow(clippy::too_many_arguments, reason = "the whole accepted step")]
+    fn dense<S: System<N>>(
+        sys: &S,
+        t0: f64,
+        h: f64,
+        y0: &State<N>,
+        f0: &State<N>,
+        y1: &State<N>,
+        f1: &State<N>,
+        stages: &Self::Stages,
+        evals: &Cell<usize>,
+    ) -> Dense<N>;
+}
+
+/// One explicit stage: `out = f(t + c h, y + h Σ_j row[j] k[j])` over the
+/// stages `k` already known (the entries of `row` past them are zero).
+#[inline(always)]
+#[allow(clippy::too_many_arguments, reason = "one stage's whole input")]
+pub(super) fn stage<const N: usize, const W: usize, S: System<N>>(
+    sys: &S,
+    t: f64,
+    y: &State<N>,
+    h: f64,
+    c: f64,
+    row: &[f64; W],
+    k: &[State<N>],
+    out: &mut State<N>,
+) {
+    let mut yt = State::<N>::zeros();
+    for n in 0..N {
+        let mut acc = 0.0;
+        for (j, kj) in k.iter().enumerate() {
+            if row[j] != 0.0 {
+                acc += row[j] * kj[n];
+            }
+        }
+        yt[n] = y[n] + h * acc;
+    }
+    sys.rhs(t + c * h, &yt, out);
+}
+
+/// `Σ_j w[j] k[j][n]` over the stages `k`, skipping zero weights.
+#[inline(always)]
+pub(super) fn combine<const N: usize, const W: usize>(
+    w: &[f64; W],
+    k: &[State<N>],
+    n: usize,
+) -> f64 {
+    let mut acc = 0.0;
+    for (j, kj) in k.iter().enumerate() {
+        if w[j] != 0.0 {
+            acc += w[j] * kj[n];
+        }
+    }
+    acc
+}

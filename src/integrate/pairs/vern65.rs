@@ -1,0 +1,104 @@
+//! Verner's efficient 6(5) pair ([`tableau::vern65`](crate::integrate::tableau::vern65)):
+//! nine stages, the last the slope at the new point (FSAL), and its
+//! sixth-order interpolant (three more stages).
+
+use std::cell::Cell;
+
+use super::{combine, stage, Pair, Tol, Trial};
+use crate::integrate::control::ControlSettings;
+use crate::integrate::dense::Dense;
+use crate::integrate::system::{State, System};
+use crate::integrate::tableau::vern65::*;
+
+/// Verner's 6(5) pair.
+pub(crate) struct Vern65;
+
+impl<const N: usize> Pair<N> for Vern65 {
+    /// `k1 … k9`; `k9 = f(t + h, y1)`.
+    type Stages = [State<N>; STAGES];
+    const ORDER: i32 = 6;
+    const ATTEMPT_EVALS: usize = STAGES - 1;
+    /// Exponent 1/6 of the 5th-order estimate, with DOPRI5's β = 0.04.
+    const CONTROL: ControlSettings = ControlSettings::pi(6, 0.04, 0.2, 10.0);
+
+    #[inline]
+    fn attempt<S: System<N>>(
+        sys: &S,
+        t: f64,
+        y: &State<N>,
+        f: &State<N>,
+        h: f64,
+        tol: &Tol,
+    ) -> Trial<N, [State<N>; STAGES]> {
+        let mut k = [State::<N>::zeros(); STAGES];
+        k[0] = *f;
+        // Stages 2 to 8; the ninth is at y1 itself.
+        for i in 1..STAGES - 1 {
+            let (done, rest) = k.split_at_mut(i);
+            stage(sys, t, y, h, C[i], &A[i], done, &mut rest[0]);
+        }
+        let mut y1 = State::<N>::zeros();
+        for n in 0..N {
+            y1[n] = y[n] + h * combine(&B, &k[..STAGES - 1], n);
+        }
+        let (done, last) = k.split_at_mut(STAGES - 1);
+        let _ = done;
+        sys.rhs(t + h, &y1, &mut last[0]);
+        let mut sum = 0.0;
+        for n in 0..tol.n_err {
+            let r = h * combine(&E, &k, n) / tol.scale(y[n], y1[n]);
+            sum += r * r;
+        }
+        Trial {
+            y1,
+            err: (sum / tol.n_err as f64).sqrt(),
+            stages: k,
+        }
+    }
+
+    #[inline]
+    fn end_slope<S: System<N>>(
+        _sys: &S,
+        _t1: f64,
+        trial: &Trial<N, [State<N>; STAGES]>,
+        _evals: &mut usize,
+    ) -> State<N> {
+        trial.stages[STAGES - 1]
+    }
+
+    /// `y0 + σ (q1 + σ (q2 + … + σ q6))`, `q_p = h Σ_i BI[i][p − 1] k_i`,
+    /// after the stages 10 to 12.
+    fn dense<S: System<N>>(
+        sys: &S,
+        t0: f64,
+        h: f64,
+        y0: &State<N>,
+        _f0: &State<N>,
+        _y1: &State<N>,
+        _f1: &State<N>,
+        k9: &[State<N>; STAGES],
+        evals: &Cell<usize>,
+    ) -> Dense<N> {
+        let mut k = [State::<N>::zeros(); 12];
+        k[..STAGES].copy_from_slice(k9);
+        for m in 0..3 {
+            let i = STAGES + m;
+            let (done, rest) = k.split_at_mut(i);
+            stage(sys, t0, y0, h, C_EXTRA[m], &A_EXTRA[m], done, &mut rest[0]);
+        }
+        evals.set(evals.get() + 3);
+        let mut d = Dense::power(t0, h, DEG + 1);
+        let r = &mut d.r;
+        for n in 0..N {
+            r[0][n] = y0[n];
+            for p in 0..DEG {
+                let mut acc = 0.0;
+                for (i, ki) in k.iter().enumerate() {
+                    acc += BI[i][p] * ki[n];
+                }
+                r[p + 1][n] = h * acc;
+            }
+        }
+        d
+    }
+}
