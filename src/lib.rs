@@ -131,6 +131,7 @@ pub mod params;
 pub mod plot;
 pub mod report;
 pub mod rigid;
+pub mod robust;
 pub mod sim;
 pub mod solve;
 pub mod table;

@@ -43,6 +43,8 @@ pub enum InputKind {
     Params,
     /// A step log (CSV) for `identify`.
     StepLog,
+    /// A robustness map's CSV (a partial basin run, resumed).
+    Basin,
     /// A table writer's lock file (its holder's process id and output).
     Lock,
 }
@@ -51,7 +53,9 @@ impl InputKind {
     /// The most bytes a file of this kind may hold.
     pub const fn max_bytes(self) -> u64 {
         match self {
-            InputKind::GainTable | InputKind::Sidecar | InputKind::Journal => 1024 * MIB,
+            InputKind::GainTable | InputKind::Sidecar | InputKind::Journal | InputKind::Basin => {
+                1024 * MIB
+            }
             InputKind::Params => MIB,
             InputKind::Lock => 64 * 1024,
             InputKind::StepLog => 256 * MIB,
@@ -62,7 +66,7 @@ impl InputKind {
     /// may hold, if its lines are bounded.
     pub const fn max_line(self) -> Option<u64> {
         match self {
-            InputKind::GainTable | InputKind::StepLog => Some(MIB),
+            InputKind::GainTable | InputKind::StepLog | InputKind::Basin => Some(MIB),
             InputKind::Sidecar | InputKind::Journal | InputKind::Params | InputKind::Lock => None,
         }
     }
@@ -76,6 +80,7 @@ impl InputKind {
             InputKind::Params => "a parameter file",
             InputKind::Lock => "a lock file",
             InputKind::StepLog => "a step log",
+            InputKind::Basin => "a basin",
         }
     }
 }

@@ -14,7 +14,7 @@
 //! registered once as plotters' `sans-serif` family, so no font, font
 //! configuration or system library is needed at run time.
 //!
-//! The six figures, one file each:
+//! The figures, one file each:
 //!
 //! * [`table`] — [`plot_table`]: `u*` (degrees), `K` (rad/(m/s)) and `A`
 //!   (-) over the `(v_d, h_d)` grid, each with a colour bar from the
@@ -39,6 +39,10 @@
 //!   (`u*`, `z*`, the largest multiplier), stable and unstable parts drawn
 //!   differently, events marked.
 //!
+//! * [`robust`] — [`plot_basin`]: the basin over its start apexes, cells
+//!   coloured by hops or by why they failed, the target marked; and
+//!   [`plot_push`]: the largest recoverable push against the phase.
+//!
 //! Shared by them: [`render`] (the [`Format`], the embedded font, the
 //! SVG/PNG backends and the atomic write), `chart` (styles, axis ranges,
 //! panels, series and legends) and [`error`] ([`PlotError`]).
@@ -54,6 +58,7 @@ pub mod design;
 pub mod error;
 pub mod orbit;
 pub mod render;
+pub mod robust;
 pub mod sim;
 pub mod table;
 
@@ -64,5 +69,6 @@ pub use design::{plot_design, DESIGN_SIZE};
 pub use error::PlotError;
 pub use orbit::{plot_orbit, ORBIT_SIZE};
 pub use render::Format;
+pub use robust::{plot_basin, plot_push, BASIN_SIZE, PUSH_SIZE};
 pub use sim::{plot_sim, SIM_SIZE};
 pub use table::{plot_table, FAILED_COLOR, TABLE_SIZE};

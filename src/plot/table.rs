@@ -73,7 +73,7 @@ impl Figure for TableFigure<'_> {
 
 /// The cell edges around `nodes`: midpoints inside, half a spacing beyond
 /// the ends; a single node gets `±max(0.05·|x|, 0.05)`.
-fn cell_edges(nodes: &[f64]) -> Vec<f64> {
+pub(super) fn cell_edges(nodes: &[f64]) -> Vec<f64> {
     match nodes {
         [] => vec![0.0, 1.0],
         [x] => {
@@ -106,7 +106,7 @@ const VIRIDIS: [(u8, u8, u8); 9] = [
 
 /// The colour of `v` on `range`, linear between the viridis samples;
 /// values outside are clamped.
-fn colour(v: f64, range: &Range<f64>) -> RGBColor {
+pub(super) fn colour(v: f64, range: &Range<f64>) -> RGBColor {
     let s = ((v - range.start) / (range.end - range.start)).clamp(0.0, 1.0);
     let s = if s.is_nan() { 0.0 } else { s };
     let x = s * (VIRIDIS.len() - 1) as f64;

@@ -13,6 +13,7 @@ pub mod design;
 pub mod identify;
 
 pub mod orbit;
+pub mod robust;
 pub mod sim;
 pub mod table;
 pub mod thrust_bounds;

@@ -63,3 +63,65 @@ impl ErrorClass for SimError {
         false
     }
 }
+
+/// What kind of fall a [`SimError`] is, without its numbers: the cause a
+/// robustness map records per cell ([`crate::robust`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FallCause {
+    /// [`SimError::PhaseTimeout`].
+    PhaseTimeout,
+    /// [`SimError::MassOnGround`].
+    MassOnGround,
+    /// [`SimError::ApexBelowTouchdown`].
+    ApexBelowTouchdown,
+    /// [`SimError::RiserStrike`].
+    RiserStrike,
+    /// [`SimError::Collapsed`].
+    Collapsed,
+    /// [`SimError::Integrate`].
+    Integrate,
+}
+
+impl FallCause {
+    /// Every cause, in the order of [`SimError`]'s variants.
+    pub const ALL: [FallCause; 6] = [
+        FallCause::PhaseTimeout,
+        FallCause::MassOnGround,
+        FallCause::ApexBelowTouchdown,
+        FallCause::RiserStrike,
+        FallCause::Collapsed,
+        FallCause::Integrate,
+    ];
+
+    /// The cause as files spell it (`mass_on_ground`).
+    pub fn name(self) -> &'static str {
+        match self {
+            FallCause::PhaseTimeout => "phase_timeout",
+            FallCause::MassOnGround => "mass_on_ground",
+            FallCause::ApexBelowTouchdown => "apex_below_touchdown",
+            FallCause::RiserStrike => "riser_strike",
+            FallCause::Collapsed => "collapsed",
+            FallCause::Integrate => "integrate",
+        }
+    }
+
+    /// The cause of the spelling `name` ([`FallCause::name`]).
+    pub fn from_name(name: &str) -> Option<FallCause> {
+        FallCause::ALL.into_iter().find(|c| c.name() == name)
+    }
+}
+
+impl SimError {
+    /// The kind of fall.
+    pub fn cause(&self) -> FallCause {
+        match self {
+            SimError::PhaseTimeout { .. } => FallCause::PhaseTimeout,
+            SimError::MassOnGround { .. } => FallCause::MassOnGround,
+            SimError::ApexBelowTouchdown { .. } => FallCause::ApexBelowTouchdown,
+            SimError::RiserStrike { .. } => FallCause::RiserStrike,
+            SimError::Collapsed { .. } => FallCause::Collapsed,
+            SimError::Integrate { .. } => FallCause::Integrate,
+        }
+    }
+}

@@ -31,7 +31,7 @@ mod run;
 mod scenario;
 pub mod slip;
 
-pub use error::SimError;
+pub use error::{FallCause, SimError};
 pub(crate) use ground::Stretch;
 pub use ground::{Ground, GroundStep, Segment};
 pub(crate) use plant::check_progress;

@@ -55,6 +55,13 @@ enum Command {
     /// rigid-body plant (--plant): steady hopping, pushes, steps in the
     /// ground, target changes, lag and noise, in the plane or in 3-D.
     Sim(cmd::sim::SimArgs),
+    /// The basin of the closed loop: for every start apex (z0, vx0) of a
+    /// grid, whether an 8 s run recovers to the target and in how many hops,
+    /// or why not (docs/model.md §14), written as CSV with a figure.
+    Basin(cmd::basin::BasinArgs),
+    /// The largest push the closed loop recovers from, at each phase of the
+    /// steady hop (bracketing and bisection to 0.1 N).
+    PushLimit(cmd::push_limit::PushLimitArgs),
     /// Cost of transport (paper Fig. 5 c): hopping (closed loop, F_min = 0)
     /// against level flight of a thrust-bounded point mass, over a sweep of
     /// thrust-to-weight ratios.
@@ -90,6 +97,8 @@ fn main() -> ExitCode {
         Command::Merge(args) => cmd::merge::run(args),
         Command::Export(args) => cmd::export::run(args),
         Command::Sim(args) => cmd::sim::run(args),
+        Command::Basin(args) => cmd::basin::run(args),
+        Command::PushLimit(args) => cmd::push_limit::run(args),
         Command::Cot(args) => cmd::cot::run(args),
         Command::Identify(args) => cmd::identify::run(args),
         Command::Design(args) => cmd::design::run(args),

@@ -15,6 +15,7 @@ use slipsearch::params::ParamError;
 use slipsearch::plot::PlotError;
 use slipsearch::rigid::airframe::BoundsError;
 use slipsearch::rigid::RigidParamError;
+use slipsearch::robust::{BasinError, PushError};
 use slipsearch::sim::{ScenarioError, ScenarioField};
 use slipsearch::solve::continuation::{ContinuationError, ParamKeyError};
 use slipsearch::solve::orbit::OrbitError;
@@ -69,7 +70,7 @@ fn scenario_option(field: ScenarioField) -> &'static str {
         ScenarioField::Noise => "--noise",
         ScenarioField::Step => "--step",
         ScenarioField::Dimension => "--dim",
-        ScenarioField::Height => "--height",
+        ScenarioField::Height => "--z0 (default --height)",
         // Only the rigid plant has parameters of its own.
         ScenarioField::Plant => "--plant rigid",
     }
@@ -187,6 +188,24 @@ impl Message for TableWriteError {
             TableWriteError::Plant(e) => e.advice(),
             TableWriteError::Busy { .. } => " (--out)",
             _ => "",
+        }
+    }
+}
+
+impl Message for BasinError {
+    fn message(&self) -> String {
+        match self {
+            BasinError::Scenario(e) => e.message(),
+            BasinError::Files(e) => e.message(),
+        }
+    }
+}
+
+impl Message for PushError {
+    fn message(&self) -> String {
+        match self {
+            PushError::Scenario(e) => e.message(),
+            _ => self.to_string(),
         }
     }
 }

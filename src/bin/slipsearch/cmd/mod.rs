@@ -1,5 +1,6 @@
 //! One module per command, each with its options and its `run`.
 
+pub mod basin;
 pub mod branch;
 pub mod cot;
 pub mod design;
@@ -10,6 +11,7 @@ pub mod merge;
 pub mod orbit;
 pub mod params;
 pub mod plot;
+pub mod push_limit;
 pub mod sim;
 pub mod table;
 pub mod thrust_bounds;

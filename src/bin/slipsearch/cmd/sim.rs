@@ -40,12 +40,21 @@ pub(crate) struct SimArgs {
     /// rigid for a comparison) [default: plant].
     #[arg(long, value_enum, value_name = "MAP")]
     gains: Option<GainsArg>,
-    /// Desired apex height h_d (m, world); the run starts at this apex.
+    /// Desired apex height h_d (m, world); the run starts at this apex
+    /// unless --z0 says otherwise.
     #[arg(long, allow_hyphen_values = true)]
     height: f64,
-    /// Desired forward velocity (m/s); the run starts with it.
+    /// Desired forward velocity (m/s); the run starts with it unless --vx0
+    /// says otherwise.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     vel: f64,
+    /// Start apex height (m, world) [default: --height], e.g. to replay a
+    /// cell of `slipsearch basin`.
+    #[arg(long, allow_hyphen_values = true)]
+    z0: Option<f64>,
+    /// Start forward velocity (m/s) [default: --vel].
+    #[arg(long, allow_hyphen_values = true)]
+    vx0: Option<f64>,
     /// Desired lateral velocity (m/s), 3-D only.
     #[arg(long = "vel-y", default_value_t = 0.0, allow_hyphen_values = true)]
     vel_y: f64,
@@ -151,6 +160,12 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
         ));
     }
     let mut scenario = Scenario::new(finite("duration", args.duration)?, target);
+    if let Some(z0) = args.z0 {
+        scenario.start_height = finite("z0", z0)?;
+    }
+    if let Some(vx0) = args.vx0 {
+        scenario.start_velocity[0] = finite("vx0", vx0)?;
+    }
     scenario.lag = finite("lag", args.lag)?;
     for text in &args.push {
         scenario
@@ -285,7 +300,7 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
 /// Warns when the table's sidecar names other parameters than the run's,
 /// or another plant than `plant`; the plant the sidecar names, if it is
 /// readable. A sidecar of another CSV than the table is refused.
-fn check_sidecar(
+pub(crate) fn check_sidecar(
     path: &Path,
     p: &slipsearch::params::Params,
     plant: PlantKind,
