@@ -17,6 +17,7 @@ mod fixtures;
 mod util;
 
 mod alloc;
+mod basin;
 mod cli;
 mod continuation;
 mod continuation_exact;
