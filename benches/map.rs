@@ -3,7 +3,9 @@
 //! 21 × 31 gain table, one controller tick and ten seconds of closed loop,
 //! at the default (`pogox`) parameters and tolerances; and on the rigid
 //! plant's closed-loop map (docs/model.md §12) one map evaluation, one orbit
-//! with its S2S and the 11 × 13 table of issue #11.
+//! with its S2S and the 11 × 13 table of issue #11; and the robustness maps
+//! of issue #15: a 12 × 9 basin at 8 s per cell on 2 threads, and the push
+//! limit at one phase.
 //!
 //! Run with `cargo bench --bench map`. Each figure is the median (with the
 //! 10th and 90th percentiles) of repeated timed batches after a warm-up.
@@ -12,6 +14,8 @@ use slipsearch::controller::Controller;
 use slipsearch::model::map::ApexMap;
 use slipsearch::model::map::PoincareMap;
 use slipsearch::params::Params;
+use slipsearch::robust::{basin, push};
+use slipsearch::robust::{BasinGrid, BasinJob, ClosedLoop, Direction, Limits, PushRequest};
 use slipsearch::sim::{self, Scenario};
 use slipsearch::solve::orbit::{self, Guess, SolverSettings};
 use slipsearch::solve::plant::{PlantKind, PlantMap};
@@ -184,6 +188,42 @@ fn main() {
         }
         let _ = std::fs::remove_file(&out);
         let _ = std::fs::remove_file(sidecar_path(&out));
+    }
+    if run("basin") {
+        // Issue #15: a 12 × 9 basin (z0 0.9 … 1.45 m, vx0 −0.5 … 1.5 m/s),
+        // 8 s per cell, on 2 threads, towards the nominal target.
+        let params = Params::pogox();
+        let gains = shipped_table();
+        let grid = BasinGrid::new(
+            Axis::parse("z0", "0.9:1.45:0.05").unwrap(),
+            Axis::parse("vx0", "-0.5:1.5:0.25").unwrap(),
+        )
+        .unwrap();
+        let closed_loop = ClosedLoop {
+            params: &params,
+            plant: PlantKind::Slip,
+            config: params.controller(),
+            gains: gains.gains(),
+        };
+        let job = BasinJob {
+            closed_loop,
+            target: TARGET,
+            grid: &grid,
+            threads: 2,
+            limits: Limits::of(&params),
+        };
+        bench("basin_12x9 (8 s a cell, 2 threads)", 1, budget, || {
+            black_box(basin::solve(&job).unwrap());
+        });
+        let steady = push::steady_hop(&closed_loop, TARGET).unwrap();
+        let request = PushRequest {
+            duration: 0.1,
+            phases: vec![0.3],
+            direction: Direction::Forward,
+        };
+        bench("push_limit (one phase)", 1, budget, || {
+            black_box(push::limit_at(&closed_loop, TARGET, steady, &request, 0.3).unwrap());
+        });
     }
     if run("rigid_table") {
         // The 11 × 13 grid of issue #11 on the rigid plant: the heights the

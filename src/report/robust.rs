@@ -87,17 +87,17 @@ impl BasinSummary {
             self.max_hops
         );
         for (h, n) in &self.hops {
-            s += &format!("  {n:>6} recovered in {h} hop{}\n", if *h == 1 { "" } else { "s" });
+            s += &format!(
+                "  {n:>6} recovered in {h} hop{}\n",
+                if *h == 1 { "" } else { "s" }
+            );
         }
         for (r, n) in &self.reasons {
             s += &format!("  {n:>6} {r}\n");
         }
         if let Some(c) = &self.target_cell {
             s += &match (c.recovery.reason, c.recovery.hops) {
-                (None, h) => format!(
-                    "the target cell recovered in {} hops\n",
-                    h.unwrap_or(0)
-                ),
+                (None, h) => format!("the target cell recovered in {} hops\n", h.unwrap_or(0)),
                 (Some(r), _) => format!("the target cell did not recover: {r}\n"),
             };
         }
@@ -155,7 +155,9 @@ impl PushReport {
             };
             let why = match (p.reason, p.min_failing) {
                 (Some(r), _) => r.name(),
-                (None, None) => format!("(recovers up to {} N)", Num(crate::robust::push::MAX_FORCE)),
+                (None, None) => {
+                    format!("(recovers up to {} N)", Num(crate::robust::push::MAX_FORCE))
+                }
                 (None, Some(_)) => String::new(),
             };
             s += &format!(

@@ -2,7 +2,7 @@
 //! grid, a run of [`DURATION`] from that apex towards the target, judged by
 //! [`assess`]. Cells are independent runs, solved in parallel in chunks of
 //! `z0` rows and kept in grid order (`z0` outer, `vx0` inner), so the result
-//! does not depend on the thread count; [`file`](super::file) streams them
+//! does not depend on the thread count; [`file`](mod@super::file) streams them
 //! to CSV, atomically and resumably.
 
 use super::closed_loop::ClosedLoop;

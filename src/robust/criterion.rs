@@ -203,7 +203,8 @@ pub fn assess(
         s.plant.t > before
             && s.plant.t < bad.t
             && s.plant.phase != crate::controller::Phase::Stance
-            && (s.command.thrust <= lo + THRUST_AT_BOUND || s.command.thrust >= hi - THRUST_AT_BOUND)
+            && (s.command.thrust <= lo + THRUST_AT_BOUND
+                || s.command.thrust >= hi - THRUST_AT_BOUND)
     });
     if (bad.z - target.h_d).abs() > HEIGHT_TOL && at_bound {
         return verdict(Some(Reason::ThrustSaturated));

@@ -349,7 +349,9 @@ impl BasinProgress {
             let last = stop_after_rows.map_or(last, |n| last.min(first + n - done));
             let rows = solve_rows(job, first..last, &pool)?;
             for cell in rows.iter().flatten() {
-                self.csv.line(&cell_line(cell)).map_err(TableWriteError::from)?;
+                self.csv
+                    .line(&cell_line(cell))
+                    .map_err(TableWriteError::from)?;
             }
             self.csv.flush().map_err(TableWriteError::from)?;
             done += rows.len();

@@ -7,7 +7,7 @@
 //!   runs it ([`ClosedLoop`]);
 //! * [`basin`]: the basin over a grid of start apexes, in parallel and in
 //!   grid order;
-//! * [`file`]: the basin's CSV, atomic and resumable like a gain table's;
+//! * [`file`](mod@file): the basin's CSV, atomic and resumable like a gain table's;
 //! * [`push`]: the largest recoverable push at each phase of the hop, by
 //!   bracketing and bisection.
 

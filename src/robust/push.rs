@@ -196,7 +196,10 @@ fn judge(r: &SimResult, end: f64, target: &Target, limits: &Limits) -> Recovery 
         None => Recovery {
             recovered: false,
             hops: None,
-            reason: Some(r.failure.map_or(Reason::Timeout, |e| Reason::Fall(e.cause()))),
+            reason: Some(
+                r.failure
+                    .map_or(Reason::Timeout, |e| Reason::Fall(e.cause())),
+            ),
             apexes: 0,
             last: super::criterion::start_apex(target.h_d, target.v_x),
         },
@@ -222,7 +225,13 @@ pub fn limit_at(
     phase: f64,
 ) -> Result<PushPoint, ScenarioError> {
     let t = steady.t_apex + phase * steady.period;
-    let at = |f: f64| pushed(closed_loop, target, push_of(request.direction, f, t, request.duration));
+    let at = |f: f64| {
+        pushed(
+            closed_loop,
+            target,
+            push_of(request.direction, f, t, request.duration),
+        )
+    };
     let point = |max_force, min_failing, reason| PushPoint {
         phase,
         t,

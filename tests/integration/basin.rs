@@ -80,11 +80,28 @@ fn cells_replayed_with_sim_agree_with_the_basin() {
     let table = table.to_str().unwrap();
     let out_s = out.to_str().unwrap();
     let args = [
-        "basin", "--height", "1.1", "--vel", "0.5", "--table", table, "--z", "0.5,1.1,2.2",
-        "--vx", "-1.5,0.5,2.75", "--out", out_s, "--threads", "2",
+        "basin",
+        "--height",
+        "1.1",
+        "--vel",
+        "0.5",
+        "--table",
+        table,
+        "--z",
+        "0.5,1.1,2.2",
+        "--vx",
+        "-1.5,0.5,2.75",
+        "--out",
+        out_s,
+        "--threads",
+        "2",
     ];
     let run = slipsearch(&args);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let (header, rows) = read_csv(&out);
     assert_eq!(&header[..5], ["z0", "vx0", "recovered", "hops", "reason"]);
     assert_eq!(rows.len(), 9);
@@ -92,20 +109,36 @@ fn cells_replayed_with_sim_agree_with_the_basin() {
     for row in &rows {
         let (z0, vx0) = (&row[0], &row[1]);
         let sim = slipsearch(&[
-            "sim", "--height", "1.1", "--vel", "0.5", "--table", table, "--z0", z0, "--vx0", vx0,
-            "--duration", "8", "--json",
+            "sim",
+            "--height",
+            "1.1",
+            "--vel",
+            "0.5",
+            "--table",
+            table,
+            "--z0",
+            z0,
+            "--vx0",
+            vx0,
+            "--duration",
+            "8",
+            "--json",
         ]);
         let json: serde_json::Value = serde_json::from_slice(&sim.stdout).unwrap();
         let (ok, hops, fell) = judged(&json, z0.parse().unwrap(), vx0.parse().unwrap());
         assert_eq!(row[2], ok.to_string(), "{row:?}");
-        assert_eq!(row[3], hops.map_or(String::new(), |h| h.to_string()), "{row:?}");
+        assert_eq!(
+            row[3],
+            hops.map_or(String::new(), |h| h.to_string()),
+            "{row:?}"
+        );
         assert_eq!(row[4].starts_with("fall:"), fell, "{row:?}");
         assert_eq!(row[4].is_empty(), ok, "{row:?}");
         falls += usize::from(fell);
         recovered += usize::from(ok);
     }
     // The grid reaches past the basin on both sides of it.
-    assert!(falls >= 1 && recovered >= 1 && recovered < 9, "{rows:?}");
+    assert!(falls >= 1 && (1..9).contains(&recovered), "{rows:?}");
 }
 
 #[test]
@@ -151,10 +184,7 @@ fn a_basin_is_the_same_on_one_and_two_threads_and_resumes_to_the_same_file() {
 /// mirrored runs (θn = 0): the same verdict, the last velocity negated.
 #[test]
 fn the_basin_is_mirror_symmetric_about_zero_velocity() {
-    let target = Target {
-        v_x: 0.0,
-        ..TARGET
-    };
+    let target = Target { v_x: 0.0, ..TARGET };
     with_loop(false, |cl| {
         let limits = Limits::of(cl.params);
         for z0 in [0.8, 1.6] {
@@ -220,10 +250,7 @@ fn half_a_newton_above_the_limit_fails_and_below_recovers() {
 /// same limit, to the bisection's resolution.
 #[test]
 fn forward_and_backward_limits_agree_towards_zero_velocity() {
-    let target = Target {
-        v_x: 0.0,
-        ..TARGET
-    };
+    let target = Target { v_x: 0.0, ..TARGET };
     with_loop(false, |cl| {
         let steady = steady_hop(cl, target).unwrap();
         let limit = |direction| {
@@ -265,7 +292,10 @@ fn push_limit_prints_its_points_the_same_on_one_and_two_threads() {
     for p in points {
         assert!(p["max_force"].as_f64().unwrap() >= PAPER_FORCE, "{p}");
         assert!(p["reason"].is_string(), "{p}");
-        assert!(p["t"].as_f64().is_some() && p["phase"].as_f64().is_some(), "{p}");
+        assert!(
+            p["t"].as_f64().is_some() && p["phase"].as_f64().is_some(),
+            "{p}"
+        );
     }
 }
 
@@ -273,11 +303,31 @@ fn push_limit_prints_its_points_the_same_on_one_and_two_threads() {
 fn bad_requests_are_refused_with_the_option_named() {
     let cases: [(&[&str], &str); 5] = [
         (
-            &["basin", "--height", "1.1", "--z", "0.3:1.1:0.1", "--vx", "0", "--out", "x.csv"],
+            &[
+                "basin",
+                "--height",
+                "1.1",
+                "--z",
+                "0.3:1.1:0.1",
+                "--vx",
+                "0",
+                "--out",
+                "x.csv",
+            ],
             "--z",
         ),
         (
-            &["basin", "--height", "1.1", "--z", "1.2:1.1:0.1", "--vx", "0", "--out", "x.csv"],
+            &[
+                "basin",
+                "--height",
+                "1.1",
+                "--z",
+                "1.2:1.1:0.1",
+                "--vx",
+                "0",
+                "--out",
+                "x.csv",
+            ],
             "--z",
         ),
         (
@@ -285,7 +335,15 @@ fn bad_requests_are_refused_with_the_option_named() {
             "--phases",
         ),
         (
-            &["push-limit", "--height", "1.1", "--phases", "0", "--push-duration", "0"],
+            &[
+                "push-limit",
+                "--height",
+                "1.1",
+                "--phases",
+                "0",
+                "--push-duration",
+                "0",
+            ],
             "--push-duration",
         ),
         (&["sim", "--height", "1.1", "--z0", "0.2"], "--z0"),

@@ -150,9 +150,7 @@ impl LoopArgs {
                 check_sidecar(path, &lp.params, lp.plant)?;
                 let bytes =
                     slipsearch::io::input::read(path, slipsearch::io::input::InputKind::GainTable)
-                        .map_err(|e| {
-                            Failure::Input(format!("--table {}: {e}", path.display()))
-                        })?;
+                        .map_err(|e| Failure::Input(format!("--table {}: {e}", path.display())))?;
                 Ok(GainsStore::Table(table, crc32fast::hash(&bytes)))
             }
             None => {
@@ -224,9 +222,8 @@ pub(crate) fn run(args: BasinArgs) -> Result<ExitCode, Failure> {
     }
     let lp = args.lp.resolve(false)?;
     let (z0, vx0) = (Axis::parse("--z", &args.z)?, Axis::parse("--vx", &args.vx)?);
-    let grid = BasinGrid::new(z0, vx0).map_err(|e| {
-        Failure::Input(format!("--z and --vx: {e}; coarsen the grid"))
-    })?;
+    let grid = BasinGrid::new(z0, vx0)
+        .map_err(|e| Failure::Input(format!("--z and --vx: {e}; coarsen the grid")))?;
     if let Some(z) = grid
         .z0
         .values
@@ -281,11 +278,9 @@ pub(crate) fn run(args: BasinArgs) -> Result<ExitCode, Failure> {
     progress.finish()?;
     let seconds = started.elapsed().as_secs_f64();
     // The cells as written (a resumed run's kept rows too).
-    let text = slipsearch::io::input::read_to_string(
-        &args.out,
-        slipsearch::io::input::InputKind::Basin,
-    )
-    .map_err(|e| Failure::Solve(format!("cannot read back {}: {e}", args.out.display())))?;
+    let text =
+        slipsearch::io::input::read_to_string(&args.out, slipsearch::io::input::InputKind::Basin)
+            .map_err(|e| Failure::Solve(format!("cannot read back {}: {e}", args.out.display())))?;
     let cells = text
         .lines()
         .skip(1)

@@ -41,7 +41,11 @@ pub(crate) struct PushLimitArgs {
     #[command(flatten)]
     lp: LoopArgs,
     /// How long each push lasts (s).
-    #[arg(long = "push-duration", default_value_t = 0.1, allow_hyphen_values = true)]
+    #[arg(
+        long = "push-duration",
+        default_value_t = 0.1,
+        allow_hyphen_values = true
+    )]
     push_duration: f64,
     /// Where the pushes start, as fractions of the steady hop's period after
     /// an apex, each in [0, 1): START:STOP:STEP or a list a,b,c.
