@@ -102,9 +102,10 @@ impl BasinSummary {
             };
         }
         s += &format!(
-            "{} s on {} threads; wrote {}\n",
+            "{} s on {} thread{}; wrote {}\n",
             Sig(self.seconds),
             self.threads,
+            if self.threads == 1 { "" } else { "s" },
             self.out
         );
         s
