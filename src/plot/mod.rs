@@ -41,7 +41,8 @@
 //!
 //! * [`robust`] — [`plot_basin`]: the basin over its start apexes, cells
 //!   coloured by hops or by why they failed, the target marked; and
-//!   [`plot_push`]: the largest recoverable push against the phase.
+//!   [`plot_push`]: the largest recoverable push against the phase; and
+//!   [`plot_viability`]: the open-loop viability kernel, beside a basin.
 //!
 //! Shared by them: [`render`] (the [`Format`], the embedded font, the
 //! SVG/PNG backends and the atomic write), `chart` (styles, axis ranges,
@@ -69,6 +70,6 @@ pub use design::{plot_design, DESIGN_SIZE};
 pub use error::PlotError;
 pub use orbit::{plot_orbit, ORBIT_SIZE};
 pub use render::Format;
-pub use robust::{plot_basin, plot_push, BASIN_SIZE, PUSH_SIZE};
+pub use robust::{plot_basin, plot_push, plot_viability, BASIN_SIZE, PUSH_SIZE, VIABILITY_SIZE};
 pub use sim::{plot_sim, SIM_SIZE};
 pub use table::{plot_table, FAILED_COLOR, TABLE_SIZE};

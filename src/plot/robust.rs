@@ -101,63 +101,219 @@ impl Figure for BasinFigure<'_> {
         let root = titled(root, &title)?;
         let (w, _) = root.dim_in_pixel();
         let (left, right) = root.split_horizontally(w.saturating_sub(LEGEND_W));
-        let ve = cell_edges(&self.grid.vx0.values);
-        let ze = cell_edges(&self.grid.z0.values);
-        let xr = ve[0].min(self.target.v_x)..ve[ve.len() - 1].max(self.target.v_x);
-        let yr = ze[0].min(self.target.h_d)..ze[ze.len() - 1].max(self.target.h_d);
-        let mut chart = axes(
-            &left,
-            "start apex (z0, vx0)",
-            (xr, yr),
-            ["vx0 (m/s)", "z0 (m)"],
-            [&|v| format!("{v:.2}"), &|v| format!("{v:.2}")],
-        )?;
-        let nv = self.grid.vx0.len();
-        chart.draw_series(self.cells.iter().enumerate().map(|(k, c)| {
-            let (i, j) = (k / nv, k % nv);
-            Rectangle::new(
-                [(ve[j], ze[i]), (ve[j + 1], ze[i + 1])],
-                fill(c, self.max_hops).filled(),
-            )
-        }))?;
-        let t = (self.target.v_x, self.target.h_d);
-        chart.draw_series([
-            EmptyElement::at(t) + Circle::new((0, 0), 9, WHITE.filled()),
-            EmptyElement::at(t) + Circle::new((0, 0), 9, BLACK.stroke_width(2)),
-        ])?;
-        chart.draw_series(std::iter::once(Cross::new(t, 6, BLACK.stroke_width(2))))?;
+        basin_panel(&left, "start apex (z0, vx0)", self)?;
+        basin_legend(&right, self.cells, self.max_hops)
+    }
+}
 
-        // The legend: the outcomes present, with their counts.
-        let mut entries: Vec<(RGBColor, String)> = Vec::new();
-        for h in 0..=self.max_hops {
-            let n = self
-                .cells
-                .iter()
-                .filter(|c| c.recovery.recovered && c.recovery.hops == Some(h))
-                .count();
-            if n > 0 {
-                let s = if h == 1 { "" } else { "s" };
-                entries.push((hops_colour(h, self.max_hops), format!("{h} hop{s} ({n})")));
+/// The cells of `basin` over `(vx0, z0)` on `area`, the target marked.
+fn basin_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    caption: &str,
+    basin: &BasinFigure<'_>,
+) -> Result<(), DrawError<DB>> {
+    let fills: Vec<RGBColor> = basin
+        .cells
+        .iter()
+        .map(|c| fill(c, basin.max_hops))
+        .collect();
+    grid_panel(area, caption, basin.grid, &fills, basin.target)
+}
+
+/// A panel of one filled rectangle per cell of `grid` (in grid order,
+/// `fills`) over `(vx0, z0)`, with `target` marked by a circled cross.
+fn grid_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    caption: &str,
+    grid: &BasinGrid,
+    fills: &[RGBColor],
+    target: Target,
+) -> Result<(), DrawError<DB>> {
+    let ve = cell_edges(&grid.vx0.values);
+    let ze = cell_edges(&grid.z0.values);
+    let xr = ve[0].min(target.v_x)..ve[ve.len() - 1].max(target.v_x);
+    let yr = ze[0].min(target.h_d)..ze[ze.len() - 1].max(target.h_d);
+    let mut chart = axes(
+        area,
+        caption,
+        (xr, yr),
+        ["vx (m/s)", "z (m)"],
+        [&|v| format!("{v:.2}"), &|v| format!("{v:.2}")],
+    )?;
+    let nv = grid.vx0.len();
+    chart.draw_series(fills.iter().enumerate().map(|(k, c)| {
+        let (i, j) = (k / nv, k % nv);
+        Rectangle::new([(ve[j], ze[i]), (ve[j + 1], ze[i + 1])], c.filled())
+    }))?;
+    let t = (target.v_x, target.h_d);
+    chart.draw_series([
+        EmptyElement::at(t) + Circle::new((0, 0), 9, WHITE.filled()),
+        EmptyElement::at(t) + Circle::new((0, 0), 9, BLACK.stroke_width(2)),
+    ])?;
+    chart.draw_series(std::iter::once(Cross::new(t, 6, BLACK.stroke_width(2))))?;
+    Ok(())
+}
+
+/// Swatches with labels down `area`.
+fn swatches<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(RGBColor, String)],
+) -> Result<(), DrawError<DB>> {
+    let style = TextStyle::from((FAMILY, LABEL_PX).into_font()).color(&BLACK);
+    for (k, (c, label)) in entries.iter().enumerate() {
+        let y = 60 + 26 * k as i32;
+        area.draw(&Rectangle::new([(10, y), (28, y + 16)], c.filled()))?;
+        area.draw(&Text::new(label.clone(), (36, y + 1), style.clone()))?;
+    }
+    Ok(())
+}
+
+/// The basin's legend: the outcomes present, with their counts.
+fn basin_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    cells: &[BasinCell],
+    max_hops: usize,
+) -> Result<(), DrawError<DB>> {
+    let mut entries: Vec<(RGBColor, String)> = Vec::new();
+    for h in 0..=max_hops {
+        let n = cells
+            .iter()
+            .filter(|c| c.recovery.recovered && c.recovery.hops == Some(h))
+            .count();
+        if n > 0 {
+            let s = if h == 1 { "" } else { "s" };
+            entries.push((hops_colour(h, max_hops), format!("{h} hop{s} ({n})")));
+        }
+    }
+    for r in Reason::all() {
+        let n = cells
+            .iter()
+            .filter(|c| c.recovery.reason == Some(r))
+            .count();
+        if n > 0 {
+            entries.push((reason_colour(r), format!("{} ({n})", r.name())));
+        }
+    }
+    entries.push((BLACK, "target (circled cross)".into()));
+    swatches(area, &entries)
+}
+
+/// A viable state of the kernel (`#2CA02C`).
+pub const VIABLE_COLOR: RGBColor = RGBColor(0x2C, 0xA0, 0x2C);
+/// A state outside the kernel (`#E0E0E0`).
+pub const NOT_VIABLE_COLOR: RGBColor = RGBColor(0xE0, 0xE0, 0xE0);
+
+/// A closed-loop basin drawn beside a kernel: its cells, grid and most hops.
+pub struct BasinPanel<'a> {
+    /// The cells, in grid order.
+    pub cells: &'a [BasinCell],
+    /// Their grid.
+    pub grid: &'a BasinGrid,
+    /// Most hops of a recovered cell.
+    pub max_hops: usize,
+}
+
+/// Draws the viability kernel `viable` (grid order) of `grid` to `path`
+/// (`.svg` or `.png`, [`VIABILITY_SIZE`]): viable states in
+/// [`VIABLE_COLOR`], the others in [`NOT_VIABLE_COLOR`], `target` marked;
+/// with `basin`, the closed-loop basin beside it as [`plot_basin`] draws it.
+pub fn plot_viability(
+    viable: &[bool],
+    grid: &BasinGrid,
+    target: Target,
+    basin: Option<BasinPanel<'_>>,
+    path: &Path,
+) -> Result<(), PlotError> {
+    if viable.is_empty() || viable.len() != grid.cells() {
+        return Err(PlotError::NoSamples {
+            path: path.to_owned(),
+        });
+    }
+    if let Some(b) = &basin {
+        if b.cells.is_empty() || b.cells.len() != b.grid.cells() {
+            return Err(PlotError::NoSamples {
+                path: path.to_owned(),
+            });
+        }
+    }
+    check_finite(path, None, &[("h_d", target.h_d), ("v_d", target.v_x)])?;
+    render(
+        &ViabilityFigure {
+            viable,
+            grid,
+            target,
+            basin,
+        },
+        VIABILITY_SIZE,
+        path,
+    )
+}
+
+/// Size of the viability figure (pixels; SVG user units).
+pub const VIABILITY_SIZE: (u32, u32) = (1500, 650);
+
+struct ViabilityFigure<'a> {
+    viable: &'a [bool],
+    grid: &'a BasinGrid,
+    target: Target,
+    basin: Option<BasinPanel<'a>>,
+}
+
+impl Figure for ViabilityFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError<DB>> {
+        let n = self.viable.iter().filter(|&&v| v).count();
+        let title = format!(
+            "Viability kernel of the open-loop map: {n} of {} apex states",
+            self.viable.len()
+        );
+        let root = titled(root, &title)?;
+        let (w, _) = root.dim_in_pixel();
+        let (panels, legend) = root.split_horizontally(w.saturating_sub(LEGEND_W));
+        let fills: Vec<RGBColor> = self
+            .viable
+            .iter()
+            .map(|&v| if v { VIABLE_COLOR } else { NOT_VIABLE_COLOR })
+            .collect();
+        let mut entries = vec![
+            (VIABLE_COLOR, format!("viable ({n})")),
+            (
+                NOT_VIABLE_COLOR,
+                format!("not viable ({})", self.viable.len() - n),
+            ),
+        ];
+        match &self.basin {
+            None => {
+                grid_panel(
+                    &panels,
+                    "apex states (z, xd)",
+                    self.grid,
+                    &fills,
+                    self.target,
+                )?;
+                entries.push((BLACK, "target (circled cross)".into()));
+                swatches(&legend, &entries)
+            }
+            Some(b) => {
+                let halves = panels.split_evenly((1, 2));
+                grid_panel(
+                    &halves[0],
+                    "open loop: viability kernel",
+                    self.grid,
+                    &fills,
+                    self.target,
+                )?;
+                let basin = BasinFigure {
+                    cells: b.cells,
+                    grid: b.grid,
+                    target: self.target,
+                    max_hops: b.max_hops,
+                };
+                basin_panel(&halves[1], "closed loop: basin (8 s)", &basin)?;
+                let (top, bottom) = legend.split_vertically(120);
+                swatches(&top, &entries)?;
+                basin_legend(&bottom, b.cells, b.max_hops)
             }
         }
-        for r in Reason::all() {
-            let n = self
-                .cells
-                .iter()
-                .filter(|c| c.recovery.reason == Some(r))
-                .count();
-            if n > 0 {
-                entries.push((reason_colour(r), format!("{} ({n})", r.name())));
-            }
-        }
-        entries.push((BLACK, "target (circled cross)".into()));
-        let style = TextStyle::from((FAMILY, LABEL_PX).into_font()).color(&BLACK);
-        for (k, (c, label)) in entries.iter().enumerate() {
-            let y = 60 + 26 * k as i32;
-            right.draw(&Rectangle::new([(10, y), (28, y + 16)], c.filled()))?;
-            right.draw(&Text::new(label.clone(), (36, y + 1), style.clone()))?;
-        }
-        Ok(())
     }
 }
 

@@ -9,16 +9,20 @@
 //!   grid order;
 //! * [`file`](mod@file): the basin's CSV, atomic and resumable like a gain table's;
 //! * [`push`]: the largest recoverable push at each phase of the hop, by
-//!   bracketing and bisection.
+//!   bracketing and bisection;
+//! * [`viability`]: the viability kernel of the open-loop SLIP map on a
+//!   grid of apex states and touchdown angles.
 
 pub mod basin;
 pub mod closed_loop;
 pub mod criterion;
 pub mod file;
 pub mod push;
+pub mod viability;
 
 pub use basin::{BasinCell, BasinError, BasinGrid, BasinJob};
 pub use closed_loop::ClosedLoop;
 pub use criterion::{assess, Limits, Reason, Recovery};
 pub use file::BasinProgress;
 pub use push::{Direction, PushError, PushPoint, PushRequest, SteadyHop};
+pub use viability::{Kernel, ViabilityRequest};

@@ -301,7 +301,7 @@ fn push_limit_prints_its_points_the_same_on_one_and_two_threads() {
 
 #[test]
 fn bad_requests_are_refused_with_the_option_named() {
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 6] = [
         (
             &[
                 "basin",
@@ -347,11 +347,65 @@ fn bad_requests_are_refused_with_the_option_named() {
             "--push-duration",
         ),
         (&["sim", "--height", "1.1", "--z0", "0.2"], "--z0"),
+        (
+            &[
+                "viability",
+                "--height",
+                "1.1",
+                "--z",
+                "1",
+                "--vx",
+                "0",
+                "--angles",
+                "0.5",
+            ],
+            "--angles",
+        ),
     ];
     for (args, named) in cases {
         let out = slipsearch(args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         let why = String::from_utf8_lossy(&out.stderr);
         assert!(why.contains(named), "{args:?}: {why}");
+    }
+}
+
+/// The open-loop kernel (item 4) on a small grid towards 1.1 m.
+fn small_kernel(angles: Vec<f64>, vx: &str) -> (Vec<bool>, usize) {
+    use slipsearch::robust::basin::BasinGrid;
+    use slipsearch::robust::viability::{kernel, ViabilityRequest};
+    use slipsearch::table::grid::Axis;
+    let grid = BasinGrid::new(
+        Axis::parse("z", "0.3:1.5:0.1").unwrap(),
+        Axis::parse("vx", vx).unwrap(),
+    )
+    .unwrap();
+    let nv = grid.vx0.len();
+    let request = ViabilityRequest {
+        grid,
+        angles,
+        h_d: TARGET.h_d,
+    };
+    (kernel(&Params::pogox(), &request, 2).unwrap().viable, nv)
+}
+
+#[test]
+fn the_open_loop_kernel_is_empty_below_the_leg_and_grows_with_the_angles() {
+    let u_max = Params::pogox().controller().u_max;
+    let all: Vec<f64> = (0..=10).map(|i| u_max * (i as f64 / 5.0 - 1.0)).collect();
+    let some: Vec<f64> = all.iter().copied().step_by(2).collect();
+    let (big, nv) = small_kernel(all, "-1:1:0.25");
+    let (small, _) = small_kernel(some, "-1:1:0.25");
+    // Apexes at or below l0 = 0.35 m (rows 0.3) start with the foot in the
+    // ground whatever the angle.
+    assert!(big[..nv].iter().all(|v| !v));
+    // More angles, more ways to stay viable: the kernel can only grow.
+    assert!(small.iter().zip(&big).all(|(s, b)| !s || *b));
+    let (n_big, n_states) = (big.iter().filter(|&&v| v).count(), big.len());
+    assert!(n_big > 0 && n_big < n_states, "{n_big} of {n_states}");
+    // Mirror symmetry about xd = 0 (θn = 0, symmetric velocities and angles).
+    for row in big.chunks(nv) {
+        let mirrored: Vec<bool> = row.iter().rev().copied().collect();
+        assert_eq!(row, &mirrored[..]);
     }
 }

@@ -62,6 +62,10 @@ enum Command {
     /// The largest push the closed loop recovers from, at each phase of the
     /// steady hop (bracketing and bisection to 0.1 N).
     PushLimit(cmd::push_limit::PushLimitArgs),
+    /// The viability kernel of the open-loop SLIP map: the apex states of a
+    /// grid from which some sequence of touchdown angles never fails
+    /// (docs/model.md §14), optionally drawn beside a closed-loop basin.
+    Viability(cmd::viability::ViabilityArgs),
     /// Cost of transport (paper Fig. 5 c): hopping (closed loop, F_min = 0)
     /// against level flight of a thrust-bounded point mass, over a sweep of
     /// thrust-to-weight ratios.
@@ -99,6 +103,7 @@ fn main() -> ExitCode {
         Command::Sim(args) => cmd::sim::run(args),
         Command::Basin(args) => cmd::basin::run(args),
         Command::PushLimit(args) => cmd::push_limit::run(args),
+        Command::Viability(args) => cmd::viability::run(args),
         Command::Cot(args) => cmd::cot::run(args),
         Command::Identify(args) => cmd::identify::run(args),
         Command::Design(args) => cmd::design::run(args),

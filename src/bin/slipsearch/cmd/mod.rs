@@ -15,3 +15,4 @@ pub mod push_limit;
 pub mod sim;
 pub mod table;
 pub mod thrust_bounds;
+pub mod viability;
