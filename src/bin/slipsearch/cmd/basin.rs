@@ -2,7 +2,7 @@
 //! apexes, written as CSV (atomic, resumable), with a figure; and the
 //! closed loop's flags that `push-limit` shares ([`LoopArgs`]).
 
-use crate::cli::{finite, plot_format, table_input, table_output, ModelArgs, PlantArg};
+use crate::cli::{finite, plot_format, table_input, ModelArgs, PlantArg};
 use crate::cmd::sim::{check_sidecar, GainsArg};
 use crate::failure::Failure;
 use crate::progress::ProgressBar;
@@ -18,6 +18,7 @@ use slipsearch::robust::file::parse_line;
 use slipsearch::robust::{BasinJob, BasinProgress, ClosedLoop};
 use slipsearch::sim::Scenario;
 use slipsearch::solve::plant::PlantKind;
+use slipsearch::table::batch::{journal_path, lock_path};
 use slipsearch::table::grid::Axis;
 use slipsearch::table::load::GainTable;
 use slipsearch::table::spot::{SpotNodes, SpotTable};
@@ -212,7 +213,10 @@ pub(crate) struct BasinArgs {
 pub(crate) fn run(args: BasinArgs) -> Result<ExitCode, Failure> {
     let mut files = Files::new();
     args.lp.inputs(&mut files);
-    table_output(&mut files, "--out", &args.out, true);
+    // The CSV (written through `<out>.partial`), its lock and its journal.
+    files.output("--out", &args.out);
+    files.derived_output("--out", &args.out, "lock", &lock_path(&args.out));
+    files.derived_output("--out", &args.out, "journal", &journal_path(&args.out));
     if let Some(path) = &args.plot {
         files.output("--plot", path);
     }
