@@ -409,3 +409,52 @@ fn the_open_loop_kernel_is_empty_below_the_leg_and_grows_with_the_angles() {
         assert_eq!(row, &mirrored[..]);
     }
 }
+
+/// The reasons say what a replay shows: from a low start the thrust sits at
+/// `F_max` while every apex up to the last out of tolerance is still low
+/// (the energy comes in as fast as the bound allows); from a fast start the
+/// touchdown commands saturate at `u_max` after the start's.
+#[test]
+fn reasons_are_what_the_replays_show() {
+    use slipsearch::robust::Reason;
+    use slipsearch::sim::{self, Scenario};
+    with_loop(false, |cl| {
+        let limits = Limits::of(cl.params);
+        let replay = |z0: f64, vx0: f64| {
+            let mut sc = Scenario::new(8.0, TARGET);
+            sc.start_height = z0;
+            sc.start_velocity = [vx0, 0.0];
+            sim::run(cl.params, cl.config, cl.gains, &sc).unwrap()
+        };
+        let low = run_cell(cl, TARGET, &limits, 0.4, 0.5).unwrap();
+        assert_eq!(
+            low.recovery.reason,
+            Some(Reason::ThrustSaturated),
+            "{low:?}"
+        );
+        let r = replay(0.4, 0.5);
+        assert_eq!(r.thrust_range[1], cl.params.f_max);
+        let last_bad = r
+            .apexes
+            .iter()
+            .rposition(|a| (a.z - TARGET.h_d).abs() > HEIGHT_TOL)
+            .unwrap();
+        assert!(last_bad >= 1, "{:?}", r.apexes);
+        for a in &r.apexes[..=last_bad] {
+            assert!(a.z < TARGET.h_d - HEIGHT_TOL, "{a:?}");
+        }
+        let fast = run_cell(cl, TARGET, &limits, 1.4, 2.5).unwrap();
+        assert_eq!(
+            fast.recovery.reason,
+            Some(Reason::LegAngleLimit),
+            "{fast:?}"
+        );
+        let r = replay(1.4, 2.5);
+        assert!(
+            r.decisions[1..].iter().any(|d| d.saturated),
+            "{:?}",
+            r.decisions
+        );
+        assert!(r.decisions.iter().all(|d| d.u[0].abs() <= cl.config.u_max));
+    });
+}
