@@ -75,6 +75,9 @@
 //! * [`rigid`]: the rigid-body PogoX of the paper's Section III (floating
 //!   base, prismatic leg, plastic impacts, rotors and the attitude loop) as
 //!   a second plant ([`rigid::run`]).
+//! * [`robust`]: robustness maps (docs/model.md §14): the closed loop's
+//!   basin over a grid of start apexes, the largest recoverable push at
+//!   each phase of the hop, and the viability kernel of the open-loop map.
 //!
 //! ```
 //! use slipsearch::controller::Target;
