@@ -371,7 +371,7 @@ fn bad_requests_are_refused_with_the_option_named() {
 }
 
 /// The open-loop kernel (item 4) on a small grid towards 1.1 m.
-fn small_kernel(angles: Vec<f64>, vx: &str) -> (Vec<bool>, usize) {
+fn small_kernel(angles: Vec<f64>, vx: &str, threads: usize) -> (Vec<bool>, usize) {
     use slipsearch::robust::basin::BasinGrid;
     use slipsearch::robust::viability::{kernel, ViabilityRequest};
     use slipsearch::table::grid::Axis;
@@ -386,7 +386,10 @@ fn small_kernel(angles: Vec<f64>, vx: &str) -> (Vec<bool>, usize) {
         angles,
         h_d: TARGET.h_d,
     };
-    (kernel(&Params::pogox(), &request, 2).unwrap().viable, nv)
+    (
+        kernel(&Params::pogox(), &request, threads).unwrap().viable,
+        nv,
+    )
 }
 
 #[test]
@@ -394,8 +397,10 @@ fn the_open_loop_kernel_is_empty_below_the_leg_and_grows_with_the_angles() {
     let u_max = Params::pogox().controller().u_max;
     let all: Vec<f64> = (0..=10).map(|i| u_max * (i as f64 / 5.0 - 1.0)).collect();
     let some: Vec<f64> = all.iter().copied().step_by(2).collect();
-    let (big, nv) = small_kernel(all, "-1:1:0.25");
-    let (small, _) = small_kernel(some, "-1:1:0.25");
+    let (big, nv) = small_kernel(all.clone(), "-1:1:0.25", 2);
+    let (small, _) = small_kernel(some, "-1:1:0.25", 2);
+    // The same kernel on one thread.
+    assert_eq!(small_kernel(all, "-1:1:0.25", 1).0, big);
     // Apexes at or below l0 = 0.35 m (rows 0.3) start with the foot in the
     // ground whatever the angle.
     assert!(big[..nv].iter().all(|v| !v));
