@@ -548,38 +548,91 @@ pub fn run(
     stop_after_rows: Option<usize>,
     mut report: impl FnMut(usize),
 ) -> Result<bool, TableWriteError> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(job.threads)
-        .build()
-        .map_err(|e| TableWriteError::Threads {
-            threads: job.threads,
-            message: e.to_string(),
-        })?;
-    let settings = SolverSettings {
-        jacobian: job.jacobian,
-        ..SolverSettings::default()
-    };
+    let solver = Solver::new(job)?;
     let vels = &job.grid.vels.values;
     let range = job.shard.rows(job.grid.heights.len());
-    // Rows in chunks of a few per thread: memory stays flat in the number
-    // of heights, and the order of the output is the grid's.
-    let chunk = 2 * job.threads.max(1);
     let mut solved = 0;
     while progress.next_row < range.end {
         if stop_after_rows.is_some_and(|n| solved >= n) {
             return Ok(false);
         }
         let first = progress.next_row;
-        let last = (first + chunk).min(range.end);
-        let heights = &job.grid.heights.values[first..last];
-        let mut rows =
-            pool.install(|| solve_rows(job.params, job.plant, heights, vels, &settings))?;
-        rows.iter_mut().flatten().for_each(finite_or_failed);
+        let rows = solver.chunk(job, first, range.end)?;
         progress.push_rows(first, &rows)?;
         solved += rows.len();
         report((progress.next_row - range.start) * vels.len());
     }
     Ok(true)
+}
+
+/// Solves the rows of `job` in memory, with no file: the cells
+/// [`run`] writes, row by row in grid order, whatever the thread count.
+/// After each chunk of rows `keep_going(cells_done)` is asked whether to
+/// go on; `Ok(None)` when it said no (the caller cancelled: an
+/// interactive interrupt, say).
+pub fn solve_cells(
+    job: &Job<'_>,
+    mut keep_going: impl FnMut(usize) -> bool,
+) -> Result<Option<Vec<Vec<Cell>>>, TableWriteError> {
+    let solver = Solver::new(job)?;
+    let range = job.shard.rows(job.grid.heights.len());
+    let mut rows = Vec::with_capacity(range.len());
+    while range.start + rows.len() < range.end {
+        let chunk = solver.chunk(job, range.start + rows.len(), range.end)?;
+        rows.extend(chunk);
+        if !keep_going(rows.len() * job.grid.vels.len()) {
+            return Ok(None);
+        }
+    }
+    Ok(Some(rows))
+}
+
+/// The thread pool and settings a run solves its chunks of rows with.
+struct Solver {
+    pool: rayon::ThreadPool,
+    settings: SolverSettings,
+    /// Rows per chunk: a few per thread, so that memory stays flat in the
+    /// number of heights and the output keeps the grid's order.
+    chunk: usize,
+}
+
+impl Solver {
+    fn new(job: &Job<'_>) -> Result<Solver, TableWriteError> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(job.threads)
+            .build()
+            .map_err(|e| TableWriteError::Threads {
+                threads: job.threads,
+                message: e.to_string(),
+            })?;
+        let settings = SolverSettings {
+            jacobian: job.jacobian,
+            ..SolverSettings::default()
+        };
+        Ok(Solver {
+            pool,
+            settings,
+            chunk: 2 * job.threads.max(1),
+        })
+    }
+
+    /// The rows from `first` (at most one chunk, none past `end`), each
+    /// cell with a number that is not finite made a failed cell.
+    fn chunk(
+        &self,
+        job: &Job<'_>,
+        first: usize,
+        end: usize,
+    ) -> Result<Vec<Vec<Cell>>, TableWriteError> {
+        let last = (first + self.chunk).min(end);
+        let heights = &job.grid.heights.values[first..last];
+        let vels = &job.grid.vels.values;
+        let mut rows = self
+            .pool
+            .install(|| solve_rows(job.params, job.plant, heights, vels, &self.settings))?;
+        rows.iter_mut().flatten().for_each(finite_or_failed);
+        Ok(rows)
+    }
 }
 
 /// A solved cell with a number that is not finite becomes a failed cell
@@ -628,6 +681,46 @@ mod tests {
     use crate::table::cell::solve_row;
     use crate::table::check::check_line;
     use crate::table::columns::cell_line;
+
+    /// The cells solved in memory are those of one row solved alone, in
+    /// grid order, on one thread as on three; a caller that says stop
+    /// after the first chunk gets none.
+    #[test]
+    fn cells_in_memory_are_the_rows_whatever_the_threads() {
+        use crate::table::grid::Axis;
+        let p = Params::pogox();
+        let grid = Grid::new(
+            Axis::parse("heights", "1.0,1.1,1.2").unwrap(),
+            Axis::parse("vels", "-0.2,0.3").unwrap(),
+            false,
+        )
+        .unwrap();
+        let job = |threads| Job {
+            params: &p,
+            plant: PlantKind::Slip,
+            grid: &grid,
+            shard: Shard::WHOLE,
+            threads,
+            jacobian: JacobianMethod::Fd,
+        };
+        let mut asked = Vec::new();
+        let one = solve_cells(&job(1), |done| {
+            asked.push(done);
+            true
+        })
+        .unwrap()
+        .unwrap();
+        // Chunks of two rows on one thread: asked after 4 and 6 cells.
+        assert_eq!(asked, [4, 6]);
+        let three = solve_cells(&job(3), |_| true).unwrap().unwrap();
+        assert_eq!(one, three);
+        let settings = SolverSettings::default();
+        for (row, &h) in one.iter().zip(&grid.heights.values) {
+            let alone = solve_row(&p, PlantKind::Slip, h, &grid.vels.values, &settings).unwrap();
+            assert_eq!(*row, alone);
+        }
+        assert!(solve_cells(&job(1), |_| false).unwrap().is_none());
+    }
 
     /// A cell whose solve gave a number that is not finite is written as a
     /// failed cell, which the row check (and so the loader) takes.
