@@ -11,7 +11,7 @@ use std::path::PathBuf;
 /// The model's parameters (docs/model.md §2): the pogox preset, a TOML
 /// file, keyword overrides with the keys and rules of `--set`.
 #[pyclass(name = "Params", module = "slipsearch", frozen, eq)]
-#[derive(Clone, Copy, PartialEq)]
+#[derive(Clone, PartialEq)]
 pub(crate) struct PyParams {
     pub(crate) inner: Params,
 }
