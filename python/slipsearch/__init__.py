@@ -33,6 +33,7 @@ __all__ = [
     "table",
     "table_frame",
     "sim",
+    "continue_branch",
     "param_keys",
 ]
 
@@ -356,3 +357,56 @@ def sim(height, vel=0.0, params=None, *, duration=10.0, push=None, push_y=None, 
     }
     return out
 
+
+
+_TOLERANCES = ("rtol", "atol")
+
+
+def continue_branch(param, start, end, params=None, *, height=None, vel=None, model="slip",
+                    jacobian="exact", ds=None, ds_max=None, max_points=None,
+                    stop_at_fold=False, **overrides):
+    """The periodic orbit followed as the parameter ``param`` moves from
+    ``start`` to ``end`` (pseudo-arclength continuation), as ``slipsearch
+    continue --param P --from START --to END --json``: a dict with the
+    ``points`` (each ``param``, ``z_star``, ``u_star``, multipliers, ...), the
+    ``events`` (folds, saddle-nodes, period doublings, the stroke limit,
+    thrust saturation, ...) and why it ended (``stop``, ``stop_text``).
+
+    ``param``: a real-valued parameter key (``k``, ``d``, ``f_max``, ...),
+    ``h_d`` or ``v_d``; ``attack_deg`` with ``model="seyfarth2003"`` (the
+    canonical SLIP of Seyfarth et al. 2003, which takes only the overrides
+    ``rtol`` and ``atol``). ``height``, ``vel``: the orbit's request (the
+    branch's own value for ``h_d``/``v_d``). A branch that stops early
+    (Newton failed with the smallest step) is returned with a warning.
+    """
+    canonical = model == "seyfarth2003"
+    if canonical:
+        other = params is not None or any(k not in _TOLERANCES for k in overrides)
+        p = Params(**{k: v for k, v in overrides.items() if k in _TOLERANCES})
+    else:
+        other = False
+        p = _params(params, overrides)
+    count = None
+    if max_points is not None:
+        if isinstance(max_points, bool) or not isinstance(max_points, (int, _np.integer)) \
+                or max_points < 0:
+            raise ValueError(f"max_points must be a whole number, at least 2, got {max_points!r}")
+        count = int(max_points)
+    request = {
+        "param": str(param),
+        "from": _number("start", start),
+        "to": _number("end", end),
+        "height": None if height is None else _number("height", height),
+        "vel": None if vel is None else _number("vel", vel),
+        "model": str(model),
+        "jacobian": str(jacobian),
+        "ds": None if ds is None else _number("ds", ds),
+        "ds_max": None if ds_max is None else _number("ds_max", ds_max),
+        "max_points": count,
+        "stop_at_fold": bool(stop_at_fold),
+        "other_params": other,
+    }
+    text, completed, stop = _native.branch(p, request)
+    if not completed:
+        _warnings.warn(f"the branch stopped early: {stop}", RuntimeWarning, stacklevel=2)
+    return _json.loads(text)

@@ -11,6 +11,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use slipsearch::ErrorClass;
 
+mod branch;
 mod calls;
 mod gains;
 mod params;
@@ -56,5 +57,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(calls::step, m)?)?;
     m.add_function(wrap_pyfunction!(calls::table, m)?)?;
     m.add_function(wrap_pyfunction!(run::sim, m)?)?;
+    m.add_function(wrap_pyfunction!(branch::branch, m)?)?;
     Ok(())
 }

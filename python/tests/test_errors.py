@@ -98,6 +98,24 @@ BAD_CALLS = [
     ("sim gains", lambda: slipsearch.sim(1.1, gains="mine"), "not a map"),
     ("sim seed", lambda: slipsearch.sim(1.1, seed=-1), "seed"),
     ("sim table missing", lambda: slipsearch.sim(1.1, table="/nonexistent/gains.csv"), "gains"),
+    ("branch same ends", lambda: slipsearch.continue_branch("k", 5000, 5000, height=1.1, vel=0.5),
+     "two different values"),
+    ("branch param", lambda: slipsearch.continue_branch("stiffness", 5000, 4000, height=1.1,
+                                                        vel=0.5), "stiffness"),
+    ("branch no vel", lambda: slipsearch.continue_branch("k", 5000, 4000, height=1.1),
+     "vel is needed"),
+    ("branch bad end", lambda: slipsearch.continue_branch("k", 5000, -10, height=1.1, vel=0.5),
+     "end: parameter `k`"),
+    ("branch ds", lambda: slipsearch.continue_branch("k", 5000, 4000, height=1.1, vel=0.5,
+                                                     ds=-1), "ds -1 must be > 0"),
+    ("branch points", lambda: slipsearch.continue_branch("k", 5000, 4000, height=1.1, vel=0.5,
+                                                         max_points=1), "at least 2"),
+    ("branch model", lambda: slipsearch.continue_branch("k", 5000, 4000, model="x"),
+     "not a model"),
+    ("branch canonical k", lambda: slipsearch.continue_branch(
+        "attack_deg", 69, 66, model="seyfarth2003", k=6000), "published parameter set"),
+    ("branch canonical angle", lambda: slipsearch.continue_branch(
+        "attack_deg", 69, 95, model="seyfarth2003"), "between 0 and 90"),
     ("gain table missing", lambda: slipsearch.GainTable.load("/nonexistent/gains.csv"), "gains"),
 ]
 

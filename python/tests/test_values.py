@@ -203,3 +203,27 @@ def test_sim_with_a_table_and_a_step_equals_the_cli(cli, cli_table):
     mine.pop("trajectory")
     assert mine == theirs
     assert mine["gains"] == str(path) and mine["gains_plant"] == "slip"
+
+
+def test_continue_branch_equals_the_cli_json(cli_json):
+    mine = slipsearch.continue_branch("k", 4848.5, 3500, height=1.1, vel=0.5, d=14)
+    theirs = cli_json("continue", "--param", "k", "--from", 4848.5, "--to", 3500,
+                      "--height", 1.1, "--vel", 0.5, "--set", "d=14")
+    assert mine == theirs
+    assert mine["points"][0]["param"] == 4848.5 and mine["events"][-1]["kind"] == "end"
+
+
+def test_continue_branch_of_the_canonical_slip_equals_the_cli_json(cli_json):
+    mine = slipsearch.continue_branch("attack_deg", 69, 66, model="seyfarth2003",
+                                      jacobian="fd", rtol=1e-11)
+    theirs = cli_json("continue", "--model", "seyfarth2003", "--param", "attack_deg",
+                      "--from", 69, "--to", 66, "--jacobian", "fd", "--set", "rtol=1e-11")
+    assert mine == theirs
+    kinds = [e["kind"] for e in mine["events"]]
+    # Seyfarth, Geyer & Herr (J Exp Biol 206:2547, 2003, Fig. 6) at 5 m/s
+    # from 1 m: the fixed point is stable between the saddle-node at about
+    # 66.31° and the period doubling at about 68.85° (docs/model.md §13).
+    assert "period_doubling" in kinds and "saddle_node" in kinds
+    pd = next(e for e in mine["events"] if e["kind"] == "period_doubling")
+    sn = next(e for e in mine["events"] if e["kind"] == "saddle_node")
+    assert 68.80 < pd["param"] < 68.90 and 66.26 < sn["param"] < 66.36
