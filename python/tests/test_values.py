@@ -227,3 +227,19 @@ def test_continue_branch_of_the_canonical_slip_equals_the_cli_json(cli_json):
     pd = next(e for e in mine["events"] if e["kind"] == "period_doubling")
     sn = next(e for e in mine["events"] if e["kind"] == "saddle_node")
     assert 68.80 < pd["param"] < 68.90 and 66.26 < sn["param"] < 66.36
+
+
+def test_params_round_trip_exactly(tmp_path):
+    import pickle
+
+    p = slipsearch.Params(k=6000.123456789, theta_n="2deg", bezier=np.array([0, 0.3, 1]),
+                          swing="hold", rtol=3e-11)
+    assert slipsearch.Params(**p.to_dict()) == p
+    path = tmp_path / "p.toml"
+    path.write_text(p.to_toml())
+    assert slipsearch.Params.from_toml(path) == p
+    assert pickle.loads(pickle.dumps(p)) == p
+    assert p.replace(k=4848.5, theta_n=0, bezier=[0, 0, 1, 1], swing="bezier",
+                     rtol=1e-10) == slipsearch.Params()
+    assert p["theta_n"] == pytest.approx(math.radians(2), rel=1e-15)
+    assert list(p.to_dict()) == list(slipsearch.param_keys())
