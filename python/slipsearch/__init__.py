@@ -151,7 +151,14 @@ def orbit(height, vel, params=None, *, jacobian="fd", plant="slip", **overrides)
     )
     if lin_error is not None:
         _warnings.warn(f"S2S linearisation failed: {lin_error}", RuntimeWarning, stacklevel=2)
-    return Orbit(_json.loads(text))
+    o = Orbit(_json.loads(text))
+    if not o.converged:
+        _warnings.warn(
+            f"the orbit solve did not converge ({o.stop} after {o.iterations} iterations, "
+            f"residual {o.residual:.1e}); the best iterate is returned",
+            RuntimeWarning, stacklevel=2,
+        )
+    return o
 
 
 def step(z, vel, u, height=None, params=None, *, plant="slip", **overrides):
@@ -321,15 +328,15 @@ def sim(height, vel=0.0, params=None, *, duration=10.0, push=None, push_y=None, 
         table = _os.fspath(table)
     if noise is not None and not isinstance(noise, str):
         noise = ",".join(repr(_number("noise", x)) for x in (noise if isinstance(noise, (tuple, list)) else [noise]))
-    if isinstance(dim, bool) or not isinstance(dim, (int, _np.integer)):
-        raise ValueError(f"dim must be 2 or 3, got {dim!r}")
+    if isinstance(dim, bool) or not isinstance(dim, (int, _np.integer)) or dim not in (2, 3):
+        raise ValueError(f"dim must be 2 (planar) or 3 (3-D), got {dim!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, _np.integer)) or not 0 <= seed < 2**64:
         raise ValueError(f"seed must be a whole number from 0 to 2**64 - 1, got {seed!r}")
     request = {
         "height": _number("height", height),
         "vel": _number("vel", vel),
         "vel_y": _number("vel_y", vel_y),
-        "dim": max(0, min(int(dim), 255)),
+        "dim": int(dim),
         "plant": plant,
         "duration": _number("duration", duration),
         "push": _texts("push", push, lambda f, t, d: f"{f}N@{t}s+{d}s"),

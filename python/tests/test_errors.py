@@ -166,7 +166,7 @@ def test_the_interpreter_survives_every_bad_input():
     assert int(done.stdout) == len(BAD_CALLS)
 
 
-GRID = ("1.0:1.5:0.01", "-1:1:0.05")  # 51 x 41 cells, seconds on one thread
+GRID = ("0.6:1.6:0.01", "-1:1:0.02")  # 101 x 101 cells: about 20 s on one thread
 
 
 def test_a_table_releases_the_gil():

@@ -243,3 +243,15 @@ def test_params_round_trip_exactly(tmp_path):
                      rtol=1e-10) == slipsearch.Params()
     assert p["theta_n"] == pytest.approx(math.radians(2), rel=1e-15)
     assert list(p.to_dict()) == list(slipsearch.param_keys())
+
+
+def test_an_orbit_not_converged_is_the_cli_best_iterate(cli):
+    done = cli("orbit", "--height", 1.1, "--vel", 8, "--json", check=False)
+    assert done.returncode == 1
+    with pytest.warns(RuntimeWarning) as caught:
+        mine = slipsearch.orbit(1.1, 8)
+    assert mine.to_dict() == json.loads(done.stdout)
+    assert not mine.converged and mine.A is None
+    said = [str(w.message) for w in caught]
+    assert any("did not converge" in w for w in said)
+    assert any(w.startswith("S2S linearisation failed") for w in said)
