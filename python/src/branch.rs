@@ -6,14 +6,13 @@ use crate::values::finite;
 use crate::{bad, error, json};
 use pyo3::prelude::*;
 use slipsearch::analysis::canonical::{CanonicalBranch, CanonicalSlip};
-use slipsearch::model::map::PoincareMap;
 use slipsearch::params::Params;
 use slipsearch::report::branch::BranchSummary;
-use slipsearch::solve::continuation::orbit_branch::OrbitBranch;
+use slipsearch::solve::continuation::orbit_branch::{BranchEnd, OrbitBranch, StartError};
 use slipsearch::solve::continuation::{
     continue_branch, Branch, Continuation, ContinuationParam, Settings,
 };
-use slipsearch::solve::orbit::{self as orbits, Guess, OrbitRequest, SolverSettings};
+use slipsearch::solve::orbit::OrbitRequest;
 use slipsearch::solve::s2s::JacobianMethod;
 
 /// What a branch is asked for, as the options of `slipsearch continue`.
@@ -89,43 +88,17 @@ fn slip(
         v_d: need(r.vel, "vel", ContinuationParam::VelD)?,
     };
     let mut branch = OrbitBranch::new(p, param, request).with_jacobian(method);
-    for (name, value) in [("start", r.from), ("end", r.to)] {
-        let (params, req) = branch
-            .at(value)
-            .map_err(|e| bad(format!("{name}: parameter `{}` {e}", param.name())))?;
-        if !orbits::apex_above_touchdown(&params, req.h_d) {
-            return Err(bad(format!(
-                "{name}: the apex height h_d = {} m is not above the leg length l0 = {} m (the \
-                 touchdown height)",
-                req.h_d, params.l0
-            )));
-        }
-    }
-    let (p0, r0) = branch.at(r.from).map_err(error)?;
-    let mut map = PoincareMap::new(p0);
-    let start = orbits::solve(
-        &mut map,
-        r0,
-        Guess::NeutralPoint,
-        &SolverSettings::default(),
-    )
-    .map_err(error)?;
-    if !start.converged || !start.warnings.is_empty() {
-        let why = start
-            .warnings
-            .iter()
-            .map(|w| w.to_string())
-            .collect::<Vec<_>>()
-            .join("; ");
-        return Err(crate::ModelError::new_err(format!(
-            "no good orbit at the start {} = {} to continue from (residual {:.1e}{}{why})",
-            param.name(),
-            r.from,
-            start.residual,
-            if why.is_empty() { "" } else { "; " }
-        )));
-    }
-    follow(&mut branch, &[start.z_star, start.u_star], r, settings)
+    let start = branch
+        .start_between(r.from, r.to)
+        .map_err(|e| match e.end() {
+            Some(BranchEnd::From) => bad(format!("start: {e}")),
+            Some(BranchEnd::To) => bad(format!("end: {e}")),
+            None => match e {
+                StartError::Orbit(e) => error(e),
+                e => crate::ModelError::new_err(e.to_string()),
+            },
+        })?;
+    follow(&mut branch, &start, r, settings)
 }
 
 /// The canonical SLIP's fixed-point branch, at the tolerances of `tol`.

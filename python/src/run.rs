@@ -14,7 +14,7 @@ use slipsearch::sim::{
 };
 use slipsearch::solve::plant::PlantKind;
 use slipsearch::table::load::GainTable;
-use slipsearch::table::sidecar::{read_table_sidecar, sidecar_path, SidecarError, SidecarParams};
+use slipsearch::table::sidecar::check_for_run;
 use slipsearch::table::spot::{self, SpotNodes, SpotTable};
 use std::path::{Path, PathBuf};
 
@@ -84,46 +84,17 @@ fn scenario(r: &SimRequest, spatial: bool) -> PyResult<Scenario> {
 }
 
 /// The plant the sidecar of the table at `path` names, with the warnings
-/// `slipsearch sim` gives; a sidecar of another CSV is refused.
+/// `slipsearch sim` gives ([`check_for_run`]); a sidecar of another CSV is
+/// refused.
 fn sidecar_plant(
     path: &Path,
     p: &Params,
     plant: PlantKind,
     warnings: &mut Vec<String>,
 ) -> PyResult<Option<PlantKind>> {
-    let found = match read_table_sidecar::<SidecarParams>(path) {
-        Ok(found) => found,
-        Err(e @ SidecarError::Mismatch { .. }) => return Err(error(e)),
-        Err(SidecarError::Io { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
-            return Ok(None)
-        }
-        Err(e) => {
-            warnings.push(format!(
-                "{e}: its gains are used without checking their parameters or plant"
-            ));
-            return Ok(None);
-        }
-    };
-    let sidecar = sidecar_path(path);
-    if !found.is_for(p) {
-        warnings.push(format!(
-            "{} was solved with other parameters than this run's (see {}); its gains are not \
-             this model's",
-            path.display(),
-            sidecar.display()
-        ));
-    }
-    if found.plant != plant {
-        warnings.push(format!(
-            "{} holds gains of the {} plant (see {}), but this run drives the {plant} plant; for \
-             the {plant} plant's own gains solve a table with plant=\"{plant}\", or leave out \
-             table",
-            path.display(),
-            found.plant,
-            sidecar.display()
-        ));
-    }
-    Ok(Some(found.plant))
+    let check = check_for_run(path, p, plant).map_err(error)?;
+    warnings.extend(check.warnings);
+    Ok(check.plant)
 }
 
 /// The trajectory: one list per column of the `--out` CSV, strings for

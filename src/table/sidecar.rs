@@ -312,6 +312,71 @@ pub fn read_sidecar<T: DeserializeOwned>(csv: &Path) -> Result<T, SidecarError> 
     serde_json::from_str(&text).map_err(|source| SidecarError::Json { path, source })
 }
 
+/// What a run that drives a plant with its own parameters and the gains of
+/// a table learns from the table's sidecar ([`check_for_run`]).
+#[derive(Debug)]
+pub struct RunCheck {
+    /// The plant the sidecar names, when it could be read.
+    pub plant: Option<PlantKind>,
+    /// Why the gains may not be this run's, as sentences.
+    pub warnings: Vec<String>,
+}
+
+/// Checks the sidecar of the table `csv` for a run of `plant` with
+/// `params` (`sim`, `basin`, the Python package's `sim`). A table without a
+/// sidecar is used as it is, without a word; one whose sidecar cannot be
+/// read (too large, not a file, not one) with a warning; one whose sidecar
+/// is another CSV's is refused. Other parameters or another plant than the
+/// run's are warnings.
+pub fn check_for_run(
+    csv: &Path,
+    params: &Params,
+    plant: PlantKind,
+) -> Result<RunCheck, SidecarError> {
+    let mut warnings = Vec::new();
+    let found = match read_table_sidecar::<SidecarParams>(csv) {
+        Ok(found) => found,
+        Err(e @ SidecarError::Mismatch { .. }) => return Err(e),
+        Err(SidecarError::Io { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
+            return Ok(RunCheck {
+                plant: None,
+                warnings,
+            })
+        }
+        Err(e) => {
+            warnings.push(format!(
+                "{e}: its gains are used without checking their parameters or plant"
+            ));
+            return Ok(RunCheck {
+                plant: None,
+                warnings,
+            });
+        }
+    };
+    let sidecar = sidecar_path(csv);
+    if !found.is_for(params) {
+        warnings.push(format!(
+            "{} was solved with other parameters than this run's (see {}); its gains are not \
+             this model's",
+            csv.display(),
+            sidecar.display()
+        ));
+    }
+    if found.plant != plant {
+        warnings.push(format!(
+            "{} holds gains of the {} plant (see {}), but this run drives the {plant} plant; for \
+             the {plant} plant's own gains solve a table of that plant, or run without the table",
+            csv.display(),
+            found.plant,
+            sidecar.display()
+        ));
+    }
+    Ok(RunCheck {
+        plant: Some(found.plant),
+        warnings,
+    })
+}
+
 /// Reads the sidecar of the table `csv` as [`read_sidecar`] does, after
 /// checking that it belongs to the CSV beside it ([`check_pair`]).
 pub fn read_table_sidecar<T: DeserializeOwned>(csv: &Path) -> Result<T, SidecarError> {

@@ -115,6 +115,54 @@ impl OrbitBranch {
         Ok(s)
     }
 
+    /// Checks both ends of a branch from `from` to `to` (every value
+    /// between them is then valid: the rules are intervals) and solves the
+    /// orbit at `from`: the `(z*, u*)` to follow from. The checks of
+    /// `slipsearch continue` and the Python package's `continue_branch`.
+    pub fn start_between(&self, from: f64, to: f64) -> Result<[f64; 2], StartError> {
+        for (end, value) in [(BranchEnd::From, from), (BranchEnd::To, to)] {
+            let (params, req) = self.at(value).map_err(|error| StartError::Param {
+                end,
+                param: self.param.name(),
+                error,
+            })?;
+            if !orbit::apex_above_touchdown(&params, req.h_d) {
+                return Err(StartError::BelowTouchdown {
+                    end,
+                    h_d: req.h_d,
+                    l0: params.l0,
+                });
+            }
+        }
+        let (p0, r0) = self.at(from).map_err(|error| StartError::Param {
+            end: BranchEnd::From,
+            param: self.param.name(),
+            error,
+        })?;
+        let mut map = PoincareMap::new(p0);
+        let start = orbit::solve(
+            &mut map,
+            r0,
+            orbit::Guess::NeutralPoint,
+            &orbit::SolverSettings::default(),
+        )?;
+        if !start.converged || !start.warnings.is_empty() {
+            let why = start
+                .warnings
+                .iter()
+                .map(|w| w.to_string())
+                .collect::<Vec<_>>()
+                .join("; ");
+            return Err(StartError::NoGoodOrbit {
+                param: self.param.name(),
+                from,
+                residual: start.residual,
+                why,
+            });
+        }
+        Ok([start.z_star, start.u_star])
+    }
+
     /// The parameters and the request at `lambda`.
     pub fn at(&self, lambda: f64) -> Result<(Params, OrbitRequest), ParamKeyError> {
         let mut request = self.request;
@@ -239,5 +287,57 @@ impl Branch for OrbitBranch {
 
     fn started(&mut self, first: &PointInfo) {
         self.frozen_gain = first.k;
+    }
+}
+
+/// Which end of a branch's range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BranchEnd {
+    /// Where it starts.
+    From,
+    /// Where it is to end.
+    To,
+}
+
+/// Why a branch cannot start ([`OrbitBranch::start_between`]).
+#[derive(Debug, thiserror::Error)]
+pub enum StartError {
+    /// The parameter's value at an end is refused.
+    #[error("parameter `{param}` {error}")]
+    Param {
+        end: BranchEnd,
+        param: &'static str,
+        error: ParamKeyError,
+    },
+    /// The apex height at an end is not above the touchdown height.
+    #[error(
+        "the apex height h_d = {h_d} m is not above the leg length l0 = {l0} m (the touchdown \
+         height)"
+    )]
+    BelowTouchdown { end: BranchEnd, h_d: f64, l0: f64 },
+    /// The start orbit's solve failed.
+    #[error(transparent)]
+    Orbit(#[from] orbit::OrbitError),
+    /// The start orbit did not converge or carries warnings.
+    #[error(
+        "no good orbit at the start {param} = {from} to continue from (residual {residual:.1e}{}{why})",
+        if why.is_empty() { "" } else { "; " }
+    )]
+    NoGoodOrbit {
+        param: &'static str,
+        from: f64,
+        residual: f64,
+        why: String,
+    },
+}
+
+impl StartError {
+    /// The end of the range a refused value is at; `None` for the start
+    /// orbit's failures.
+    pub fn end(&self) -> Option<BranchEnd> {
+        match self {
+            StartError::Param { end, .. } | StartError::BelowTouchdown { end, .. } => Some(*end),
+            _ => None,
+        }
     }
 }

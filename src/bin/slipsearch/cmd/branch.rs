@@ -8,15 +8,14 @@ use clap::Args;
 use slipsearch::analysis::canonical::{CanonicalBranch, CanonicalSlip};
 use slipsearch::io::csv::CsvFile;
 use slipsearch::io::Files;
-use slipsearch::model::map::PoincareMap;
 use slipsearch::plot;
 use slipsearch::report::branch::BranchSummary;
-use slipsearch::solve::continuation::orbit_branch::OrbitBranch;
+use slipsearch::solve::continuation::orbit_branch::{BranchEnd, OrbitBranch, StartError};
 use slipsearch::solve::continuation::tracker::short;
 use slipsearch::solve::continuation::{
     continue_branch, Branch, Continuation, ContinuationParam, Settings, Stop,
 };
-use slipsearch::solve::orbit::{self, Guess, OrbitRequest, SolverSettings};
+use slipsearch::solve::orbit::OrbitRequest;
 use slipsearch::solve::s2s::JacobianMethod;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -214,49 +213,15 @@ fn run_slip(
         v_d: need(args.vel, "vel", ContinuationParam::VelD)?,
     };
     let mut branch = OrbitBranch::new(p, param, request).with_jacobian(method);
-    // Both ends must be valid: the rules are intervals, so then every
-    // value between them is.
-    for (flag, value) in [("from", from), ("to", to)] {
-        let (params, req) = branch
-            .at(value)
-            .map_err(|e| Failure::Input(format!("--{flag}: parameter `{}` {e}", param.name())))?;
-        if !orbit::apex_above_touchdown(&params, req.h_d) {
-            return Err(Failure::Input(format!(
-                "--{flag}: the apex height h_d = {} m is not above the leg length l0 = {} m \
-                 (the touchdown height)",
-                req.h_d, params.l0
-            )));
-        }
-    }
-    let (p0, r0) = branch.at(from).map_err(|e| Failure::Input(e.to_string()))?;
-    let mut map = PoincareMap::new(p0);
-    let start = orbit::solve(
-        &mut map,
-        r0,
-        Guess::NeutralPoint,
-        &SolverSettings::default(),
-    )?;
-    if !start.converged || !start.warnings.is_empty() {
-        let why = start
-            .warnings
-            .iter()
-            .map(|w| w.to_string())
-            .collect::<Vec<_>>()
-            .join("; ");
-        return Err(Failure::Solve(format!(
-            "no good orbit at the start {} = {from} to continue from (residual {:.1e}{}{why})",
-            param.name(),
-            start.residual,
-            if why.is_empty() { "" } else { "; " }
-        )));
-    }
-    follow(
-        &mut branch,
-        &[start.z_star, start.u_star],
-        from,
-        to,
-        settings,
-    )
+    let start = branch.start_between(from, to).map_err(|e| match e.end() {
+        Some(BranchEnd::From) => Failure::Input(format!("--from: {e}")),
+        Some(BranchEnd::To) => Failure::Input(format!("--to: {e}")),
+        None => match e {
+            StartError::Orbit(e) => e.into(),
+            e => Failure::Solve(e.to_string()),
+        },
+    })?;
+    follow(&mut branch, &start, from, to, settings)
 }
 
 /// The canonical SLIP's fixed-point branch.

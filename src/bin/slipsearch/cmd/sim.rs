@@ -13,7 +13,7 @@ use slipsearch::report::sim::GainsSource;
 use slipsearch::sim::{self, Ground, GroundStep, Noise, Push, Retarget, Scenario};
 use slipsearch::solve::plant::PlantKind;
 use slipsearch::table::load::GainTable;
-use slipsearch::table::sidecar::{read_table_sidecar, sidecar_path, SidecarError, SidecarParams};
+use slipsearch::table::sidecar::check_for_run;
 use slipsearch::table::spot::{self, SpotNodes, SpotTable};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -298,45 +298,16 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
 }
 
 /// Warns when the table's sidecar names other parameters than the run's,
-/// or another plant than `plant`; the plant the sidecar names, if it is
-/// readable. A sidecar of another CSV than the table is refused.
+/// or another plant than `plant` ([`check_for_run`]); the plant the sidecar
+/// names, if it is readable.
 pub(crate) fn check_sidecar(
     path: &Path,
     p: &slipsearch::params::Params,
     plant: PlantKind,
 ) -> Result<Option<PlantKind>, Failure> {
-    // A table without a sidecar is used as it is, without a word; one whose
-    // sidecar cannot be read (too large, not a file, not one) with a
-    // warning; one whose sidecar is another CSV's is refused.
-    let found = match read_table_sidecar::<SidecarParams>(path) {
-        Ok(found) => found,
-        Err(e @ SidecarError::Mismatch { .. }) => return Err(e.into()),
-        Err(SidecarError::Io { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
-            return Ok(None)
-        }
-        Err(e) => {
-            say!("warning: {e}: its gains are used without checking their parameters or plant");
-            return Ok(None);
-        }
-    };
-    let sidecar = sidecar_path(path);
-    if !found.is_for(p) {
-        say!(
-            "warning: {} was solved with other parameters than this run's (see {}); its gains \
-             are not this model's",
-            path.display(),
-            sidecar.display()
-        );
+    let check = check_for_run(path, p, plant)?;
+    for w in &check.warnings {
+        say!("warning: {w}");
     }
-    if found.plant != plant {
-        say!(
-            "warning: {} holds gains of the {} plant (see {}), but this run drives the {plant} \
-             plant; for the {plant} plant's own gains solve a table with --plant {plant}, or \
-             leave out --table",
-            path.display(),
-            found.plant,
-            sidecar.display()
-        );
-    }
-    Ok(Some(found.plant))
+    Ok(check.plant)
 }
