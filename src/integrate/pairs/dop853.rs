@@ -5,7 +5,7 @@
 
 use std::cell::Cell;
 
-use super::{combine, stage, Pair, Tol, Trial};
+use super::{combine, stages, Pair, Tol, Trial};
 use crate::integrate::control::ControlSettings;
 use crate::integrate::dense::Dense;
 use crate::integrate::system::{State, System};
@@ -34,10 +34,7 @@ impl<const N: usize> Pair<N> for Dop853 {
     ) -> Trial<N, [State<N>; STAGES]> {
         let mut k = [State::<N>::zeros(); STAGES];
         k[0] = *f;
-        for i in 1..STAGES {
-            let (done, rest) = k.split_at_mut(i);
-            stage(sys, t, y, h, C[i], &A[i], done, &mut rest[0]);
-        }
+        stages(sys, t, y, h, (&C[1..], &A[1..]), &mut k, 1);
         let mut y1 = State::<N>::zeros();
         let (mut e5, mut e3) = (0.0, 0.0);
         for n in 0..N {
@@ -93,11 +90,7 @@ impl<const N: usize> Pair<N> for Dop853 {
         let mut k = [State::<N>::zeros(); 16];
         k[..STAGES].copy_from_slice(k12);
         k[STAGES] = *f1;
-        for m in 0..3 {
-            let i = STAGES + 1 + m;
-            let (done, rest) = k.split_at_mut(i);
-            stage(sys, t0, y0, h, C_EXTRA[m], &A_EXTRA[m], done, &mut rest[0]);
-        }
+        stages(sys, t0, y0, h, (&C_EXTRA, &A_EXTRA), &mut k, STAGES + 1);
         evals.set(evals.get() + 3);
         let mut d = Dense::hermite(t0, h, 8);
         let r = &mut d.r;

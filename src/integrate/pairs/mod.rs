@@ -123,6 +123,24 @@ pub(super) fn stage<const N: usize, const W: usize, S: System<N>>(
     sys.rhs(t + c * h, &yt, out);
 }
 
+/// The explicit stages `k[first + m] = f(t + c[m] h, y + h Σ_j a[m][j] k[j])`
+/// for the rows `m` of `a`, each over the stages before it.
+#[inline(always)]
+pub(super) fn stages<const N: usize, const W: usize, S: System<N>>(
+    sys: &S,
+    t: f64,
+    y: &State<N>,
+    h: f64,
+    (c, a): (&[f64], &[[f64; W]]),
+    k: &mut [State<N>],
+    first: usize,
+) {
+    for (m, row) in a.iter().enumerate() {
+        let (done, rest) = k.split_at_mut(first + m);
+        stage(sys, t, y, h, c[m], row, done, &mut rest[0]);
+    }
+}
+
 /// `Σ_j w[j] k[j][n]` over the stages `k`, skipping zero weights.
 #[inline(always)]
 pub(super) fn combine<const N: usize, const W: usize>(

@@ -4,7 +4,7 @@
 
 use std::cell::Cell;
 
-use super::{combine, stage, Pair, Tol, Trial};
+use super::{combine, stages, Pair, Tol, Trial};
 use crate::integrate::control::ControlSettings;
 use crate::integrate::dense::Dense;
 use crate::integrate::system::{State, System};
@@ -33,17 +33,20 @@ impl<const N: usize> Pair<N> for Vern65 {
         let mut k = [State::<N>::zeros(); STAGES];
         k[0] = *f;
         // Stages 2 to 8; the ninth is at y1 itself.
-        for i in 1..STAGES - 1 {
-            let (done, rest) = k.split_at_mut(i);
-            stage(sys, t, y, h, C[i], &A[i], done, &mut rest[0]);
-        }
+        stages(
+            sys,
+            t,
+            y,
+            h,
+            (&C[1..STAGES - 1], &A[1..STAGES - 1]),
+            &mut k,
+            1,
+        );
         let mut y1 = State::<N>::zeros();
         for n in 0..N {
             y1[n] = y[n] + h * combine(&B, &k[..STAGES - 1], n);
         }
-        let (done, last) = k.split_at_mut(STAGES - 1);
-        let _ = done;
-        sys.rhs(t + h, &y1, &mut last[0]);
+        sys.rhs(t + h, &y1, &mut k[STAGES - 1]);
         let mut sum = 0.0;
         for n in 0..tol.n_err {
             let r = h * combine(&E, &k, n) / tol.scale(y[n], y1[n]);
@@ -81,11 +84,7 @@ impl<const N: usize> Pair<N> for Vern65 {
     ) -> Dense<N> {
         let mut k = [State::<N>::zeros(); 12];
         k[..STAGES].copy_from_slice(k9);
-        for m in 0..3 {
-            let i = STAGES + m;
-            let (done, rest) = k.split_at_mut(i);
-            stage(sys, t0, y0, h, C_EXTRA[m], &A_EXTRA[m], done, &mut rest[0]);
-        }
+        stages(sys, t0, y0, h, (&C_EXTRA, &A_EXTRA), &mut k, STAGES);
         evals.set(evals.get() + 3);
         let mut d = Dense::power(t0, h, DEG + 1);
         let r = &mut d.r;
