@@ -192,7 +192,7 @@ pub(crate) fn branch(
             slip(p, r, param, method, &settings)
         }
     })?;
-    let summary = BranchSummary::new(model, param.name(), method, &branch);
+    let summary = BranchSummary::new(model, param.name(), method, p.method, &branch);
     Ok((
         json(&summary)?,
         branch.stop.completed(),

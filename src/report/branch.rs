@@ -1,6 +1,7 @@
 //! What `slipsearch continue` prints: the points of a branch, its events
 //! and why it stopped, as text, JSON and CSV rows.
 
+use crate::integrate::Method;
 use crate::solve::continuation::tracker::short;
 use crate::solve::continuation::{Continuation, Event, PointInfo, Stop};
 use crate::solve::s2s::JacobianMethod;
@@ -26,6 +27,8 @@ pub struct BranchSummary {
     pub param_name: &'static str,
     /// How the Jacobians, multipliers and test functions were computed.
     pub jacobian: JacobianMethod,
+    /// The integrator's pair.
+    pub method: Method,
     /// Points of an exact branch whose exact step failed (its integration;
     /// the map's did not), computed by central differences instead (each
     /// point's `jacobian` says which).
@@ -105,12 +108,13 @@ fn flagged_text(param_name: &str, flags: &[Flagged]) -> Option<String> {
 }
 
 impl BranchSummary {
-    /// The summary of `branch` of `model` in `param_name`, its Jacobians
-    /// by `jacobian`.
+    /// The summary of `branch` of `model` in `param_name`, integrated
+    /// with `method`, its Jacobians by `jacobian`.
     pub fn new(
         model: &'static str,
         param_name: &'static str,
         jacobian: JacobianMethod,
+        method: Method,
         branch: &Continuation,
     ) -> Self {
         let points: Vec<BranchPoint> = branch
@@ -130,6 +134,7 @@ impl BranchSummary {
             model,
             param_name,
             jacobian,
+            method,
             fd_fallback_points,
             flagged_text: flagged_text(param_name, &flagged),
             flagged,

@@ -132,7 +132,8 @@ fn tables_agree_cell_by_cell() {
     }
 }
 
-/// `--method` and the `method` key: the JSON says which pair ran; each
+/// `--method` and the `method` key: the JSON of `orbit` and `continue`
+/// says which pair ran; each
 /// pair brings its default tolerances unless `rtol` is set, before or
 /// after it; a misspelt pair is refused with the names to use.
 #[test]
@@ -141,6 +142,21 @@ fn method_on_the_command_line_and_in_files() {
         "orbit", "--height", "1.1", "--vel", "0.5", "--method", "dop853", "--json",
     ]);
     assert_eq!(v["method"], "dop853");
+    let v = succeeded_json(&[
+        "continue",
+        "--model",
+        "seyfarth2003",
+        "--param",
+        "attack_deg",
+        "--from",
+        "68",
+        "--to",
+        "68.2",
+        "--method",
+        "vern65",
+        "--json",
+    ]);
+    assert_eq!(v["method"], "vern65");
     let rtol = |args: &[&str]| -> f64 {
         let sets: Vec<String> = args.iter().map(|s| s.to_string()).collect();
         Params::resolve(None, &sets).unwrap().rtol

@@ -151,7 +151,8 @@ pub(crate) fn run(args: ContinueArgs) -> Result<ExitCode, Failure> {
         run_slip(&args, method, param, from, to, &settings)?
     };
     let model = if canonical { "seyfarth2003" } else { "slip" };
-    let summary = BranchSummary::new(model, param.name(), method, &branch);
+    let integration = crate::cli::params(&args.model_args.params)?.method;
+    let summary = BranchSummary::new(model, param.name(), method, integration, &branch);
     if args.model_args.json {
         print_json(&summary)?;
     } else {
