@@ -366,6 +366,14 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
         "{why}"
     );
     assert!(!why.contains("grid"), "{why}");
+    // Nor another integration pair (a parameter: the `method` key).
+    let o = run(&["--resume", "--method", "dop853"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("in its parameters"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let o = run(&["--resume"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(std::fs::read(&whole).unwrap(), std::fs::read(&out).unwrap());
