@@ -463,3 +463,46 @@ fn reasons_are_what_the_replays_show() {
         assert!(r.decisions.iter().all(|d| d.u[0].abs() <= cl.config.u_max));
     });
 }
+
+/// Every start the closed loop recovers from is in the open-loop kernel
+/// (issue #15's check: what the deadbeat controller saves, some sequence of
+/// touchdown angles within `±u_max` saves too), on a grid about the target
+/// that holds both recovered and failed starts.
+#[test]
+fn the_basin_lies_inside_the_viability_kernel() {
+    use slipsearch::robust::basin::BasinGrid;
+    use slipsearch::robust::viability::{kernel, ViabilityRequest};
+    use slipsearch::table::grid::Axis;
+    let (z, vx) = ("0.9:1.4:0.1", "-0.5:1.5:0.5");
+    let u_max = Params::pogox().controller().u_max;
+    let request = ViabilityRequest {
+        grid: BasinGrid::new(Axis::parse("z", z).unwrap(), Axis::parse("vx", vx).unwrap()).unwrap(),
+        angles: (0..=10).map(|i| u_max * (i as f64 / 5.0 - 1.0)).collect(),
+        h_d: TARGET.h_d,
+    };
+    let viable = kernel(&Params::pogox(), &request, 2).unwrap().viable;
+    let mut recovered = 0;
+    let mut failed = 0;
+    with_loop(false, |cl| {
+        let limits = Limits::of(cl.params);
+        let g = &request.grid;
+        for (i, &z0) in g.z0.values.iter().enumerate() {
+            for (j, &vx0) in g.vx0.values.iter().enumerate() {
+                let cell = run_cell(cl, TARGET, &limits, z0, vx0).unwrap();
+                if cell.recovery.recovered {
+                    recovered += 1;
+                    assert!(
+                        viable[i * g.vx0.len() + j],
+                        "({z0}, {vx0}) recovers but is not viable"
+                    );
+                } else {
+                    failed += 1;
+                }
+            }
+        }
+    });
+    assert!(
+        recovered > 0 && failed > 0,
+        "{recovered} recovered, {failed} not"
+    );
+}
