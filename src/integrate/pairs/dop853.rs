@@ -35,15 +35,17 @@ impl<const N: usize> Pair<N> for Dop853 {
         let mut k = [State::<N>::zeros(); STAGES];
         k[0] = *f;
         stages(sys, t, y, h, (&C[1..], &A[1..]), &mut k, 1);
+        // The update's slope Σ B k, kept for the 3rd-order estimate.
+        let mut slope = State::<N>::zeros();
         let mut y1 = State::<N>::zeros();
-        let (mut e5, mut e3) = (0.0, 0.0);
         for n in 0..N {
-            let dy = combine(&B, &k, n);
-            y1[n] = y[n] + h * dy;
+            slope[n] = combine(&B, &k, n);
+            y1[n] = y[n] + h * slope[n];
         }
+        let (mut e5, mut e3) = (0.0, 0.0);
         for n in 0..tol.n_err {
             let sk = tol.scale(y[n], y1[n]);
-            let dy = combine(&B, &k, n);
+            let dy = slope[n];
             let low = BHH[0] * k[BHH_STAGES[0]][n]
                 + BHH[1] * k[BHH_STAGES[1]][n]
                 + BHH[2] * k[BHH_STAGES[2]][n];
