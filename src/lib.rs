@@ -7,13 +7,15 @@
 //! ```text
 //! params ──▶ model ──────────────▶ solve ──────────▶ table ─────────▶ controller ──▶ sim / rigid
 //! Params     phases, map           orbit, s2s        grid, batch,       tick at 200 Hz  closed loop
-//!            (integrate: Integrator)   (z*, u*), A B K   load, export
+//!            (integrate)           (z*, u*), A B K   load, export
 //! ```
 //!
 //! * [`params`]: one validated [`Params`](params::Params) struct, the `pogox`
 //!   preset, TOML files and `key=value` overrides.
-//! * [`integrate`]: the Dormand–Prince 5(4) integrator with PI step control,
-//!   dense output and directional events, fixed-size and allocation-free.
+//! * [`integrate`]: the event-triggered integrator — Dormand–Prince 5(4) by
+//!   default, DOP853 and Verner 6(5) beside it — with PI step control, each
+//!   pair's dense output and directional events, fixed-size and
+//!   allocation-free.
 //! * [`model`]: the phases (descent, stance, ascent) as systems with their
 //!   right-hand sides and guards, the apex-to-apex Poincaré map and its
 //!   per-step report, the map's exact derivative by the variational
