@@ -1,7 +1,8 @@
-//! The integrator and the map allocate nothing: a counting global
-//! allocator watches map evaluations after a warm-up. It counts per thread,
-//! so the test harness's own threads do not interfere.
+//! The integrator and the map allocate nothing, with every pair: a
+//! counting global allocator watches map evaluations after a warm-up. It
+//! counts per thread, so the test harness's own threads do not interfere.
 
+use slipsearch::integrate::Method;
 use slipsearch::model::map::PoincareMap;
 use slipsearch::params::Params;
 
@@ -10,7 +11,13 @@ use crate::fixtures::{APEX, H_D};
 
 #[test]
 fn map_steps_allocate_nothing() {
-    let mut map = PoincareMap::new(Params::pogox());
+    for method in Method::ALL {
+        steps_allocate_nothing(method);
+    }
+}
+
+fn steps_allocate_nothing(method: Method) {
+    let mut map = PoincareMap::new(Params::pogox().with_method(method));
     map.step(APEX, 0.036, H_D).unwrap();
     let before = allocations();
     let mut z = 0.0;
@@ -28,7 +35,7 @@ fn map_steps_allocate_nothing() {
     assert_eq!(
         after - before,
         0,
-        "map steps allocated {} times",
+        "{method}: map steps allocated {} times",
         after - before
     );
 }
