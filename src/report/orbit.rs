@@ -187,8 +187,9 @@ impl OrbitSummary {
         };
         let _ = writeln!(
             s,
-            "  work             {} right-hand-side evaluations for the whole solve",
-            self.solve_rhs_evals
+            "  work             {} right-hand-side evaluations for the whole solve ({})",
+            self.solve_rhs_evals,
+            integration(params)
         );
         for w in &self.warnings {
             let _ = writeln!(s, "warning: {w}");
@@ -308,9 +309,15 @@ impl MapSummary {
         write_step(&mut s, st, params);
         let _ = writeln!(
             s,
-            "  work             {} right-hand-side evaluations",
-            st.rhs_evals
+            "  work             {} right-hand-side evaluations ({})",
+            st.rhs_evals,
+            integration(params)
         );
         s
     }
+}
+
+/// The pair and tolerances the work was done with, e.g. `dp5, rtol 1e-10`.
+fn integration(params: &Params) -> String {
+    format!("{}, rtol {:?}", params.method, params.rtol)
 }
