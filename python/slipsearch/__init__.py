@@ -5,7 +5,8 @@ computed by the same Rust crate as the ``slipsearch`` command line.
 Every value equals the command line's (its ``--json``, its CSV) bit for bit.
 Bad input raises ``ValueError`` with the command line's message; a model or
 solve that fails on valid input raises :class:`ModelError`. Long calls
-release the GIL; ``table`` runs on its own threads and stops on Ctrl-C.
+release the GIL; ``table`` and ``basin`` run on their own threads and stop
+on Ctrl-C.
 
 >>> import slipsearch
 >>> o = slipsearch.orbit(1.1, 0.5)
@@ -34,6 +35,9 @@ __all__ = [
     "table_frame",
     "sim",
     "continue_branch",
+    "basin",
+    "push_limit",
+    "viability",
     "param_keys",
 ]
 
@@ -205,12 +209,7 @@ def table(heights, vels, params=None, *, threads=None, jacobian="fd", plant="sli
     on the count. Ctrl-C stops the run (``KeyboardInterrupt``).
     """
     p = _params(params, overrides)
-    if threads is not None:
-        if isinstance(threads, bool) or not isinstance(threads, (int, _np.integer)):
-            raise ValueError(f"threads must be a whole number from 1 to 1024, got {threads!r}")
-        if not 1 <= threads <= 1024:
-            raise ValueError(f"threads must be from 1 to 1024, got {threads}")
-        threads = int(threads)
+    threads = _threads(threads)
     columns, nh, nv = _native.table(
         p, _axis("heights", heights), _axis("vels", vels), plant, jacobian, threads,
         bool(force),
@@ -417,3 +416,129 @@ def continue_branch(param, start, end, params=None, *, height=None, vel=None, mo
     if not completed:
         _warnings.warn(f"the branch stopped early: {stop}", RuntimeWarning, stacklevel=2)
     return _json.loads(text)
+
+
+def _threads(threads):
+    """``threads`` checked as ``--threads`` (``None``: every core)."""
+    if threads is None:
+        return None
+    if isinstance(threads, bool) or not isinstance(threads, (int, _np.integer)):
+        raise ValueError(f"threads must be a whole number from 1 to 1024, got {threads!r}")
+    if not 1 <= threads <= 1024:
+        raise ValueError(f"threads must be from 1 to 1024, got {threads}")
+    return int(threads)
+
+
+def _loop(height, vel, plant, table, gains, rate, u_max, threads):
+    """The closed loop's options ``basin`` and ``push-limit`` share."""
+    if isinstance(table, GainTable):
+        table = str(table.path)
+    elif table is not None:
+        table = _os.fspath(table)
+    if not isinstance(plant, str) or (gains is not None and not isinstance(gains, str)):
+        raise ValueError("plant and gains are names: \"slip\", \"rigid\", \"plant\"")
+    return {
+        "height": _number("height", height),
+        "vel": _number("vel", vel),
+        "plant": plant,
+        "table": table,
+        "gains": gains,
+        "rate": _number("rate", rate),
+        "u_max": u_max if isinstance(u_max, str) else _number("u_max", u_max),
+        "threads": _threads(threads),
+    }
+
+
+def _warn_all(warnings):
+    for w in warnings:
+        _warnings.warn(w, RuntimeWarning, stacklevel=3)
+
+
+_BASIN_FLAGS = ("recovered",)
+_BASIN_COUNTS = ("hops", "apexes")
+_BASIN_WORDS = ("reason",)
+
+
+def basin(height, vel, z, vx, *, plant="slip", table=None, gains=None, hops=2, rate=200.0,
+          u_max=0.35, threads=None, params=None, **overrides):
+    """The basin of the closed loop towards apex height ``height`` (m) and
+    velocity ``vel`` (m/s) over the start apexes ``z`` x ``vx`` (lists of
+    increasing numbers or ranges ``"START:STOP:STEP"``, as ``--z``/``--vx``),
+    as ``slipsearch basin`` computes it: a dict of numpy arrays shaped
+    ``(len(z), len(vx))``, one per column of its CSV (``z0``, ``vx0``,
+    ``recovered``, ``hops``, ``reason``, ``apexes``, ``z_last``,
+    ``vx_last``, ``max_compression``, ``t_end``).
+
+    ``hops`` is -1 where the CSV leaves it empty, ``reason`` ``""`` for a
+    recovered cell. ``hops`` (the argument): most hops a recovered cell may
+    take. ``table``: a CSV path or a :class:`GainTable` (default: the
+    target's orbits solved on the spot on the map ``gains`` names,
+    ``"plant"`` or ``"slip"``). Rows run on ``threads`` threads (default:
+    every core) with the GIL released; the result does not depend on the
+    count. Ctrl-C stops the run (``KeyboardInterrupt``).
+    """
+    p = _params(params, overrides)
+    if isinstance(hops, bool) or not isinstance(hops, (int, _np.integer)) or hops < 0:
+        raise ValueError(f"hops must be a whole number, at most 1000, got {hops!r}")
+    request = _loop(height, vel, plant, table, gains, rate, u_max, threads)
+    columns, nz, nv, warnings = _native.basin(p, request, _axis("z", z), _axis("vx", vx),
+                                              int(hops))
+    _warn_all(warnings)
+    out = {}
+    for name, values in columns.items():
+        if name in _BASIN_FLAGS:
+            a = _np.array(values, dtype=bool)
+        elif name in _BASIN_COUNTS:
+            a = _np.array(values, dtype=_np.int64)
+        elif name in _BASIN_WORDS:
+            a = _np.array(values, dtype=object)
+        else:
+            a = _np.array(values, dtype=_np.float64)
+        out[name] = a.reshape(nz, nv)
+    return out
+
+
+def push_limit(height, vel, phases, *, push_duration=0.1, direction="forward", plant="slip",
+               table=None, gains=None, rate=200.0, u_max=0.35, threads=None, params=None,
+               **overrides):
+    """The largest push (N) of ``push_duration`` (s) along ``direction``
+    (``"forward"``, ``"backward"``, ``"sideways"``: the 3-D model) the closed
+    loop towards ``(height, vel)`` recovers from, at each of ``phases``
+    (fractions of the steady hop's period after an apex, in [0, 1): a list
+    or ``"START:STOP:STEP"``), as ``slipsearch push-limit --json``: a dict
+    with the ``steady`` hop and one of ``points`` per phase (``phase``,
+    ``t``, ``max_force``, ``min_failing``, ``reason``). The other options
+    as :func:`basin`'s; phases run on ``threads`` threads, the result
+    independent of the count."""
+    p = _params(params, overrides)
+    if not isinstance(direction, str):
+        raise ValueError(f"direction must be \"forward\", \"backward\" or \"sideways\", got {direction!r}")
+    request = _loop(height, vel, plant, table, gains, rate, u_max, threads)
+    text, warnings = _native.push_limit(p, request, _axis("phases", phases),
+                                        _number("push_duration", push_duration), direction)
+    _warn_all(warnings)
+    return _json.loads(text)
+
+
+def viability(height, z, vx, *, angles=None, u_max=0.35, threads=None, params=None, **overrides):
+    """The viability kernel of the open-loop SLIP map (the energy controller
+    towards ``height`` in flight, the touchdown angle as the input) on the
+    apex states ``z`` x ``vx`` and the touchdown ``angles`` (rad; default 41
+    evenly spaced from ``-u_max`` to ``u_max``), as ``slipsearch viability
+    --json``: its dict (``h_d``, ``u_max``, ``states``, ``angles``,
+    ``viable``, ``fraction``, ``iterations``, ``seconds``) with the kernel
+    under ``"kernel"``, a numpy bool array shaped ``(len(z), len(vx))`` (the
+    ``viable`` column of ``--out``). The result does not depend on
+    ``threads``."""
+    p = _params(params, overrides)
+    if angles is not None:
+        angles = _axis("angles", angles)
+    if not isinstance(u_max, str):
+        u_max = _number("u_max", u_max)
+    text, viable, nz, nv = _native.viability(
+        p, _number("height", height), _axis("z", z), _axis("vx", vx), angles, u_max,
+        _threads(threads),
+    )
+    out = _json.loads(text)
+    out["kernel"] = _np.array(viable, dtype=bool).reshape(nz, nv)
+    return out

@@ -93,7 +93,7 @@ pub(crate) fn step(
 
 /// An axis from a list of numbers (written as the list `a,b,c` the command
 /// line reads, every digit kept) or from its text (`START:STOP:STEP`).
-fn axis(name: &'static str, values: &Bound<'_, PyAny>) -> PyResult<Axis> {
+pub(crate) fn axis(name: &'static str, values: &Bound<'_, PyAny>) -> PyResult<Axis> {
     let text = match values.extract::<String>() {
         Ok(text) => text,
         Err(_) => {

@@ -15,6 +15,7 @@ mod branch;
 mod calls;
 mod gains;
 mod params;
+mod robust;
 mod run;
 mod values;
 
@@ -58,5 +59,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(calls::table, m)?)?;
     m.add_function(wrap_pyfunction!(run::sim, m)?)?;
     m.add_function(wrap_pyfunction!(branch::branch, m)?)?;
+    m.add_function(wrap_pyfunction!(robust::basin, m)?)?;
+    m.add_function(wrap_pyfunction!(robust::push_limit, m)?)?;
+    m.add_function(wrap_pyfunction!(robust::viability, m)?)?;
     Ok(())
 }

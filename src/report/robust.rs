@@ -1,9 +1,10 @@
-//! What `slipsearch basin` and `slipsearch push-limit` print: the basin's
-//! counts by outcome ([`BasinSummary`]) and the push limit at each phase
-//! ([`PushReport`]).
+//! What `slipsearch basin`, `push-limit` and `viability` print: the
+//! basin's counts by outcome ([`BasinSummary`]), the push limit at each
+//! phase ([`PushReport`]) and the viability kernel counted
+//! ([`KernelSummary`]).
 
 use crate::number::{Num, Sig};
-use crate::robust::{BasinCell, Direction, PushPoint, SteadyHop};
+use crate::robust::{BasinCell, Direction, Kernel, PushPoint, SteadyHop, ViabilityRequest};
 use crate::solve::plant::PlantKind;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -169,5 +170,66 @@ impl PushReport {
             );
         }
         s
+    }
+}
+
+/// The viability kernel of `slipsearch viability`, counted.
+#[derive(Clone, Debug, Serialize)]
+pub struct KernelSummary {
+    /// Desired apex height of the energy controller (m).
+    pub h_d: f64,
+    /// Touchdown-angle limit (rad).
+    pub u_max: f64,
+    /// Apex states of the grid.
+    pub states: usize,
+    /// Touchdown angles tried.
+    pub angles: usize,
+    /// Viable states.
+    pub viable: usize,
+    /// Viable states over states (-).
+    pub fraction: f64,
+    /// Iterations to the fixed point.
+    pub iterations: usize,
+    /// Wall-clock time of the kernel (s).
+    pub seconds: f64,
+}
+
+impl KernelSummary {
+    /// The summary of `kernel`, computed for `request` with the limit
+    /// `u_max` (rad) in `seconds`.
+    pub fn new(
+        request: &ViabilityRequest,
+        u_max: f64,
+        kernel: &Kernel,
+        seconds: f64,
+    ) -> KernelSummary {
+        KernelSummary {
+            h_d: request.h_d,
+            u_max,
+            states: kernel.viable.len(),
+            angles: request.angles.len(),
+            viable: kernel.size(),
+            fraction: kernel.size() as f64 / kernel.viable.len() as f64,
+            iterations: kernel.iterations,
+            seconds,
+        }
+    }
+
+    /// The summary as text, for a kernel computed on `threads` threads.
+    pub fn text(&self, threads: usize) -> String {
+        format!(
+            "viability kernel of the open-loop map (h_d = {} m, {} angles in ±{} rad): {} of {} \
+             apex states ({} %), fixed point after {} iteration{}, {} s on {threads} thread{}\n",
+            Num(self.h_d),
+            self.angles,
+            Sig(self.u_max),
+            self.viable,
+            self.states,
+            Sig(100.0 * self.fraction),
+            self.iterations,
+            if self.iterations == 1 { "" } else { "s" },
+            Sig(self.seconds),
+            if threads == 1 { "" } else { "s" }
+        )
     }
 }

@@ -34,3 +34,19 @@ impl ClosedLoop<'_> {
         }
     }
 }
+
+/// The gains a closed loop towards `target` reads when no table is given:
+/// the orbits at the nodes `slipsearch sim` solves for a run towards
+/// `target` ([`SpotNodes::for_scenario`](crate::table::spot::SpotNodes::for_scenario)),
+/// on the map of `on`, so that a replay with `sim` reads the same gains.
+/// The command line and the Python package both solve them here.
+pub fn spot_gains(
+    params: &Params,
+    on: PlantKind,
+    target: crate::controller::Target,
+    lateral: bool,
+) -> Result<crate::table::spot::SpotTable, crate::rigid::RigidParamError> {
+    use crate::table::spot::{SpotNodes, SpotTable};
+    let nodes = SpotNodes::for_scenario(&Scenario::new(1.0, target), lateral);
+    SpotTable::solve(params, on, &nodes.heights, &nodes.vels)
+}

@@ -56,6 +56,18 @@ impl Kernel {
     }
 }
 
+/// Number of touchdown angles [`default_angles`] spreads.
+pub const DEFAULT_ANGLES: usize = 41;
+
+/// The touchdown angles tried when none are given: [`DEFAULT_ANGLES`]
+/// evenly spaced from `−u_max` to `u_max` (rad).
+pub fn default_angles(u_max: f64) -> Vec<f64> {
+    let half = (DEFAULT_ANGLES / 2) as f64;
+    (0..DEFAULT_ANGLES)
+        .map(|i| u_max * (i as f64 / half - 1.0))
+        .collect()
+}
+
 /// The grid node nearest `x` on the increasing `nodes`, or `None` beyond
 /// half a spacing past either end (a single node: within 1e-9 of it).
 pub fn nearest(nodes: &[f64], x: f64) -> Option<usize> {

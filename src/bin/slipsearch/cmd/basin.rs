@@ -16,12 +16,11 @@ use slipsearch::report::robust::BasinSummary;
 use slipsearch::robust::basin::BasinGrid;
 use slipsearch::robust::file::parse_line;
 use slipsearch::robust::{BasinJob, BasinProgress, ClosedLoop};
-use slipsearch::sim::Scenario;
 use slipsearch::solve::plant::PlantKind;
 use slipsearch::table::batch::{journal_path, lock_path};
 use slipsearch::table::grid::Axis;
 use slipsearch::table::load::GainTable;
-use slipsearch::table::spot::{SpotNodes, SpotTable};
+use slipsearch::table::spot::SpotTable;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -159,9 +158,12 @@ impl LoopArgs {
                     GainsArg::Plant => lp.plant,
                     GainsArg::Slip => PlantKind::Slip,
                 };
-                let scenario = Scenario::new(1.0, lp.target);
-                let nodes = SpotNodes::for_scenario(&scenario, lp.config.lateral);
-                let solved = SpotTable::solve(&lp.params, on, &nodes.heights, &nodes.vels)?;
+                let solved = slipsearch::robust::closed_loop::spot_gains(
+                    &lp.params,
+                    on,
+                    lp.target,
+                    lp.config.lateral,
+                )?;
                 for (h, v, why) in &solved.failures {
                     say!(
                         "warning: no orbit of the {on} plant at h_d = {} m, v_d = {} m/s: {why}",

@@ -6,10 +6,9 @@ use crate::cli::{finite, plot_format, ModelArgs};
 use crate::failure::Failure;
 use crate::stdout::{emit, print_json};
 use clap::Args;
-use serde::Serialize;
 use slipsearch::controller::Target;
 use slipsearch::io::{CsvFile, Files};
-use slipsearch::number::{Num, Sig};
+use slipsearch::report::robust::KernelSummary;
 use slipsearch::plot::robust::BasinPanel;
 use slipsearch::robust::basin::BasinGrid;
 use slipsearch::robust::file::parse_line;
@@ -57,19 +56,6 @@ pub(crate) struct ViabilityArgs {
     model: ModelArgs,
 }
 
-/// What `viability` prints.
-#[derive(Serialize)]
-struct KernelSummary {
-    h_d: f64,
-    u_max: f64,
-    states: usize,
-    angles: usize,
-    viable: usize,
-    fraction: f64,
-    iterations: usize,
-    seconds: f64,
-}
-
 /// Runs the command.
 pub(crate) fn run(args: ViabilityArgs) -> Result<ExitCode, Failure> {
     let mut files = Files::new();
@@ -103,7 +89,7 @@ pub(crate) fn run(args: ViabilityArgs) -> Result<ExitCode, Failure> {
         })?;
     let angles = match &args.angles {
         Some(text) => Axis::parse("--angles", text)?.values,
-        None => (0..41).map(|i| u_max * (i as f64 / 20.0 - 1.0)).collect(),
+        None => slipsearch::robust::viability::default_angles(u_max),
     };
     if let Some(u) = angles.iter().find(|u| u.abs() > u_max) {
         return Err(Failure::Input(format!(
@@ -159,33 +145,11 @@ pub(crate) fn run(args: ViabilityArgs) -> Result<ExitCode, Failure> {
         slipsearch::plot::plot_viability(&k.viable, &request.grid, target, panel, path)?;
         say!("wrote {}", path.display());
     }
-    let summary = KernelSummary {
-        h_d,
-        u_max,
-        states: k.viable.len(),
-        angles: request.angles.len(),
-        viable: k.size(),
-        fraction: k.size() as f64 / k.viable.len() as f64,
-        iterations: k.iterations,
-        seconds,
-    };
+    let summary = KernelSummary::new(&request, u_max, &k, seconds);
     if args.model.json {
         print_json(&summary)?;
     } else {
-        emit(&format!(
-            "viability kernel of the open-loop map (h_d = {} m, {} angles in ±{} rad): {} of {} \
-             apex states ({} %), fixed point after {} iteration{}, {} s on {threads} thread{}\n",
-            Num(h_d),
-            summary.angles,
-            Sig(u_max),
-            summary.viable,
-            summary.states,
-            Sig(100.0 * summary.fraction),
-            summary.iterations,
-            if summary.iterations == 1 { "" } else { "s" },
-            Sig(seconds),
-            if threads == 1 { "" } else { "s" }
-        ))?;
+        emit(&summary.text(threads))?;
     }
     Ok(ExitCode::SUCCESS)
 }
