@@ -341,15 +341,19 @@ pub(crate) fn viability<'py>(
 ) -> PyResult<(String, Vec<bool>, usize, usize)> {
     let p = params.inner;
     let h_d = finite("height", height)?;
+    let text = match u_max.extract::<String>() {
+        Ok(text) => text,
+        Err(_) => u_max
+            .extract::<f64>()
+            .map_or_else(|_| u_max.to_string(), |x| format!("{x:?}")),
+    };
     let u_max = angle("u_max", u_max)
         .ok()
         .filter(|u| *u > 0.0 && *u < std::f64::consts::FRAC_PI_2)
         .ok_or_else(|| {
             bad(format!(
-                "u_max {} is not an angle in (0, π/2): give radians (0.35) or degrees (\"20deg\")",
-                u_max
-                    .repr()
-                    .map_or_else(|_| "?".to_owned(), |r| r.to_string())
+                "u_max `{text}` is not an angle in (0, π/2): give radians (0.35) or degrees \
+                 (20deg)"
             ))
         })?;
     let angles = match angles {
