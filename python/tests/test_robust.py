@@ -230,3 +230,31 @@ def test_bad_input_raises_value_error(call, message):
 def test_a_missing_table_raises_value_error(tmp_path):
     with pytest.raises(ValueError, match="missing.csv"):
         slipsearch.basin(1.1, 0.5, Z0, VX0, table=tmp_path / "missing.csv")
+
+
+def test_a_loop_without_a_steady_hop_raises_model_error_with_the_cli_message(cli):
+    # At 3 m/s with the touchdown angle held within 0.05 rad the undisturbed
+    # run falls before a push can be placed: valid input, a failed model.
+    with pytest.raises(slipsearch.ModelError) as raised:
+        slipsearch.push_limit(1.1, 3.0, [0.5], u_max=0.05)
+    done = cli("push-limit", "--height", 1.1, "--vel", 3.0, "--phases", "0.5", "--u-max", 0.05,
+               check=False)
+    assert done.returncode == 1
+    assert "fewer than the 4 a push is placed with" in str(raised.value)
+    assert done.stderr.strip().endswith(str(raised.value))
+
+
+def test_basin_and_push_limit_on_a_table_equal_the_cli(cli, cli_json, tmp_path):
+    table = tmp_path / "gains.csv"
+    cli("table", "--heights", "1.0:1.2:0.1", "--vels", "0:1:0.5", "--out", table)
+    out = tmp_path / "basin.csv"
+    cli("basin", "--height", 1.1, "--vel", 0.5, "--z", "1.0,1.2", "--vx", "0.2,0.8",
+        "--table", table, "--out", out)
+    rows = _read_csv(out)
+    for given in (table, slipsearch.GainTable.load(table)):
+        mine = slipsearch.basin(1.1, 0.5, [1.0, 1.2], [0.2, 0.8], table=given)
+        for name in BASIN_FLOATS:
+            assert [float(r[name]) for r in rows] == mine[name].ravel().tolist(), name
+    mine = slipsearch.push_limit(1.1, 0.5, [0.25], table=table)
+    assert mine == cli_json("push-limit", "--height", 1.1, "--vel", 0.5, "--phases", "0.25",
+                            "--table", table)
