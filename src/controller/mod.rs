@@ -76,12 +76,14 @@
 
 pub mod config;
 pub mod energy;
+pub mod estimate;
 pub mod gains;
 pub mod interface;
 pub mod swing;
 pub mod tick;
 
 pub use config::{Config, ConfigError};
+pub use estimate::{ArcFit, ArcState, Estimator};
 pub use gains::{Gains, GainsError, Lookup, LookupError};
 pub use interface::{ApexDecision, Command, Flags, Measurement, Phase, Target};
 pub use tick::{attitude, foot_direction, Controller, BIAS_WINDOW};

@@ -3,6 +3,7 @@
 
 use super::config::ConfigError;
 use super::energy::EnergyShaping;
+use super::estimate::{ArcFit, Estimator};
 use super::interface::{ApexDecision, Command, Flags, Measurement, Phase};
 use super::swing::{self, LegSwing, Swing};
 use super::{Config, Gains, Lookup};
@@ -47,6 +48,13 @@ pub struct Controller<'a> {
     /// Per plane, the last [`BIAS_WINDOW`] prediction errors (m/s), newest
     /// last, NaN where not yet seen.
     errors: [[f64; BIAS_WINDOW]; 2],
+    /// Which state the apex decision and the flight thrust use.
+    estimator: Estimator,
+    /// The flight arc's fit (used with [`Estimator::Arc`]).
+    fit: ArcFit,
+    /// How far before the first flight tick liftoff was placed (s), while
+    /// the ascent swing is refined from the fit ([`Estimator::Arc`]).
+    liftoff_back: Option<f64>,
 }
 
 /// How many prediction errors the bias correction takes the median of.
@@ -77,7 +85,8 @@ fn median(xs: &[f64; BIAS_WINDOW]) -> f64 {
 impl<'a> Controller<'a> {
     /// A controller with constants `config` reading `gains`, standing on
     /// ground at height `z_g` (m), holding `F_min` and the neutral leg
-    /// until its first valid measurement.
+    /// until its first valid measurement; its estimator is
+    /// [`Estimator::DEFAULT`] (see [`Controller::with_estimator`]).
     pub fn new(config: Config, gains: Gains<'a>, z_g: f64) -> Result<Controller<'a>, ConfigError> {
         config.validate()?;
         if !z_g.is_finite() {
@@ -114,7 +123,28 @@ impl<'a> Controller<'a> {
             fallback: [None, None],
             predicted: [None, None],
             errors: [[f64::NAN; BIAS_WINDOW]; 2],
+            estimator: Estimator::DEFAULT,
+            fit: ArcFit::new(Estimator::DEFAULT_WEIGHT),
+            liftoff_back: None,
         })
+    }
+
+    /// The controller with the estimator `estimator`: [`Estimator::None`]
+    /// decides on each tick's measurement (the paper's controller),
+    /// [`Estimator::Arc`] on the fit of the flight arc since liftoff.
+    pub fn with_estimator(mut self, estimator: Estimator) -> Controller<'a> {
+        self.estimator = estimator;
+        let weight = match estimator {
+            Estimator::Arc { velocity_weight } => velocity_weight,
+            Estimator::None => Estimator::DEFAULT_WEIGHT,
+        };
+        self.fit = ArcFit::new(weight);
+        self
+    }
+
+    /// The estimator.
+    pub fn estimator(&self) -> Estimator {
+        self.estimator
     }
 
     /// The constants.
@@ -156,13 +186,18 @@ impl<'a> Controller<'a> {
             held.flags.invalid_measurement = true;
             return held;
         }
-        let vz = m.velocity[2];
+        let est = self.estimate(t, m);
+        let vz = est.velocity[2];
         match (self.phase, m.contact) {
             (Some(Phase::Stance), true) => {}
             (_, true) => self.touchdown(m),
             (Some(Phase::Stance), false) => self.liftoff(t, m),
-            (Some(Phase::Ascent), false) | (None, false) if vz <= 0.0 => self.decide_at_apex(t, m),
+            (Some(Phase::Ascent), false) | (None, false) if vz <= 0.0 => {
+                self.liftoff_back = None;
+                self.decide_at_apex(t, &est)
+            }
             (None, false) => self.start_ascent(t, vz),
+            (Some(Phase::Ascent), false) => self.refine_ascent(t),
             (Some(_), false) => {}
         }
         let phase = self.phase.unwrap_or(Phase::Descent);
@@ -170,7 +205,7 @@ impl<'a> Controller<'a> {
             Phase::Stance => (self.stance_leg(m), self.config.f_min),
             Phase::Ascent | Phase::Descent => {
                 let leg = [self.swing[0].angle(t), self.swing[1].angle(t)];
-                (leg, self.flight_thrust(m, leg))
+                (leg, self.flight_thrust(&est, leg))
             }
         };
         let mut hop = self.apex.map(|a| a.flags).unwrap_or_default();
@@ -184,6 +219,11 @@ impl<'a> Controller<'a> {
             self.swing = [LegSwing::hold(neutral[0]), LegSwing::hold(neutral[1])];
             neutral
         };
+        if phase != Phase::Stance {
+            let c = self.config;
+            self.fit
+                .hold(ArcFit::thrust_accel(thrust, foot_direction(leg), c.m, c.g));
+        }
         let (roll, pitch) = attitude(leg);
         self.last = Command {
             thrust,
@@ -195,6 +235,30 @@ impl<'a> Controller<'a> {
             flags: hop,
         };
         self.last
+    }
+
+    /// The state this tick decides on: the measurement `m` itself, or with
+    /// [`Estimator::Arc`] in flight the fit of the arc so far (restarted at
+    /// liftoff, `m` itself until the fit has an estimate).
+    fn estimate(&mut self, t: f64, m: &Measurement) -> Measurement {
+        if matches!(self.estimator, Estimator::None) {
+            return *m;
+        }
+        if m.contact || self.phase == Some(Phase::Stance) {
+            // Stance is not a known motion: the next arc starts afresh.
+            self.fit.clear();
+        }
+        if m.contact {
+            return *m;
+        }
+        match self.fit.add(t, m.position, m.velocity) {
+            Some(s) => Measurement {
+                position: s.position,
+                velocity: s.velocity,
+                ..*m
+            },
+            None => *m,
+        }
     }
 
     /// First contact tick: estimate the foothold, enter stance.
@@ -253,19 +317,46 @@ impl<'a> Controller<'a> {
         for (p, &v) in p_lo.iter_mut().zip(&m.velocity) {
             *p -= v * back;
         }
+        self.ascent_swing(t, back, p_lo, m.velocity);
+        self.liftoff_back = match self.estimator {
+            Estimator::Arc { .. } => Some(back),
+            Estimator::None => None,
+        };
+        self.phase = Some(Phase::Ascent);
+    }
+
+    /// The ascent swing from the leg angle at the estimated liftoff, `back`
+    /// (s) before the first flight tick `t1` (s), where the mass was at
+    /// `p_lo` (m) moving at `v` (m/s, at `t1`).
+    fn ascent_swing(&mut self, t1: f64, back: f64, p_lo: [f64; 3], v: [f64; 3]) {
         let theta_lo = self
-            .leg_geometry(p_lo, m.velocity)
+            .leg_geometry(p_lo, v)
             .map_or(self.last.leg, |g| g.angles);
-        let zd_lo = m.velocity[2] + self.g_e * back;
+        let zd_lo = v[2] + self.g_e * back;
         let duration = self.config.c_up * zd_lo / self.g_e;
         self.start_swing(
             theta_lo,
             [self.config.theta_n, 0.0],
-            t - back,
+            t1 - back,
             duration,
             theta_lo,
         );
-        self.phase = Some(Phase::Ascent);
+    }
+
+    /// An ascent tick with [`Estimator::Arc`]: the ascent swing again, from
+    /// the state at the first flight tick as the fit now has it (the same
+    /// swing as [`Controller::liftoff`]'s without noise; with noise, its
+    /// start angle from all the arc's samples instead of one).
+    fn refine_ascent(&mut self, t: f64) {
+        let (Some(back), Some(first)) = (self.liftoff_back, self.fit.first()) else {
+            return;
+        };
+        let t1 = t - self.fit.span();
+        let mut p_lo = first.position;
+        for (p, &v) in p_lo.iter_mut().zip(&first.velocity) {
+            *p -= v * back;
+        }
+        self.ascent_swing(t1, back, p_lo, first.velocity);
     }
 
     /// A start in rising flight.

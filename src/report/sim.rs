@@ -3,7 +3,7 @@
 use crate::io::csv::num;
 use crate::io::{CsvFile, WriteError};
 use crate::sim::{
-    ApexRecord, Decision, FlagCounts, GroundStep, PredictionErrors, Push, Retarget, Scenario,
+    ApexRecord, Decision, EstimateErrors, FlagCounts, GroundStep, PredictionErrors, Push, Retarget, Scenario,
     SimResult, TickSample,
 };
 use crate::solve::plant::PlantKind;
@@ -100,6 +100,12 @@ pub struct RunSummary<'a> {
     /// ([`crate::sim::prediction_errors`]): the model mismatch the error
     /// invariant set must absorb.
     pub prediction_errors: PredictionErrors,
+    /// The controller's estimator of the apex state (`"arc"` or `"none"`).
+    pub estimator: &'static str,
+    /// The apex state the controller decided on against the plant's true
+    /// apexes: RMS and largest error of `vx`, `vy` and `z`
+    /// ([`crate::sim::estimate_errors`]).
+    pub estimate_errors: EstimateErrors,
     /// The steady hop of an undisturbed run (no push, step or retarget,
     /// at least eight apexes), from the sixth apex on: what a table's
     /// gains deliver on this plant, offset and all. `null` otherwise.
@@ -216,6 +222,8 @@ impl<'a> RunSummary<'a> {
             ground_steps: scenario.ground.steps(),
             retargets: &scenario.retargets,
             prediction_errors: crate::sim::prediction_errors(result),
+            estimator: scenario.estimator.name(),
+            estimate_errors: crate::sim::estimate_errors(result, scenario),
             steady: Steady::of(result, scenario),
         }
     }
@@ -272,6 +280,20 @@ impl<'a> RunSummary<'a> {
             "S2S prediction error: max |δ| {:.4} m/s over {} steps\n",
             self.prediction_errors.max_abs,
             self.prediction_errors.steps.len()
+        );
+        let e = &self.estimate_errors;
+        s += &format!(
+            "apex estimate ({}) against the true apex over {} decisions: vx RMS {:.4} m/s \
+             (max {:.4}), z RMS {:.4} m (max {:.4}); apex vx against the target: RMS {:.4} m/s \
+             (max {:.4})\n",
+            self.estimator,
+            e.count,
+            e.vx.rms,
+            e.vx.max,
+            e.z.rms,
+            e.z.max,
+            e.tracking_vx.rms,
+            e.tracking_vx.max
         );
         let f = self.flags;
         if f.table_clamped + f.table_failed + f.saturated + f.invalid_measurement > 0 {

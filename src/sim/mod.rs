@@ -22,6 +22,7 @@
 //! ([`SimError`]).
 
 mod error;
+mod estimate_error;
 mod ground;
 pub mod noise;
 mod plant;
@@ -32,6 +33,7 @@ mod scenario;
 pub mod slip;
 
 pub use error::{FallCause, SimError};
+pub use estimate_error::{estimate_errors, ErrorStats, EstimateErrors, PAIR_WINDOW};
 pub(crate) use ground::Stretch;
 pub use ground::{Ground, GroundStep, Segment};
 pub(crate) use plant::check_progress;

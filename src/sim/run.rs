@@ -32,7 +32,7 @@ pub fn run(
         scenario.ground.clone(),
     );
     let z_g = scenario.ground.level(0.0);
-    let ctl = Controller::new(config, gains, z_g)?;
+    let ctl = Controller::new(config, gains, z_g)?.with_estimator(scenario.estimator);
     Ok(run_with(plant, ctl, scenario))
 }
 

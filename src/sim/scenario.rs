@@ -161,6 +161,10 @@ pub struct Scenario {
     pub lag: f64,
     /// Sensor noise.
     pub noise: Noise,
+    /// The controller's estimator of the apex state
+    /// ([`controller::Estimator::DEFAULT`], the flight-arc fit; `None` for
+    /// the paper's direct measurement).
+    pub estimator: controller::Estimator,
     /// Whether the per-tick trajectory is kept.
     pub record: bool,
 }
@@ -179,6 +183,7 @@ impl Scenario {
             ground: Ground::flat(),
             lag: 0.0,
             noise: Noise::default(),
+            estimator: controller::Estimator::DEFAULT,
             record: false,
         }
     }

@@ -4,7 +4,7 @@ use crate::cli::{finite, plot_format, table_input, ModelArgs, PlantArg};
 use crate::failure::Failure;
 use crate::stdout::{emit, print_json};
 use clap::Args;
-use slipsearch::controller::{Gains, Target};
+use slipsearch::controller::{Estimator, Gains, Target};
 use slipsearch::io::Files;
 use slipsearch::number::Sig;
 use slipsearch::plot;
@@ -26,6 +26,25 @@ pub(crate) enum GainsArg {
     Slip,
     /// The run's own plant's (its closed-loop map, docs/model.md §12).
     Plant,
+}
+
+/// The controller's estimator of the apex state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum EstimatorArg {
+    /// The least-squares fit of the flight arc since liftoff.
+    Arc,
+    /// Each tick's measurement, as in the paper.
+    None,
+}
+
+impl EstimatorArg {
+    /// The estimator for sensor noise `noise`.
+    pub(crate) fn estimator(self, noise: &Noise) -> Estimator {
+        match self {
+            EstimatorArg::Arc => Estimator::arc_for_noise(noise.position, noise.velocity),
+            EstimatorArg::None => Estimator::None,
+        }
+    }
 }
 
 /// The options of `slipsearch sim`.
@@ -97,6 +116,11 @@ pub(crate) struct SimArgs {
     /// Touchdown-angle saturation (rad, or degrees with a deg suffix).
     #[arg(long = "u-max", default_value = "0.35", allow_hyphen_values = true)]
     u_max: String,
+    /// The apex state the controller decides on: `arc` fits the flight arc
+    /// since liftoff (weighted for --noise), `none` takes each tick's
+    /// measurement (the paper's controller).
+    #[arg(long, value_enum, default_value_t = EstimatorArg::Arc)]
+    estimator: EstimatorArg,
     /// Correct the constant part of the S2S prediction error (the median of
     /// the last five steps' errors), e.g. for a plant that is not the SLIP.
     #[arg(long = "bias-correction")]
@@ -196,6 +220,7 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
         scenario.noise =
             Noise::parse(text, args.seed).map_err(|e| input(format!("--noise {e}")))?;
     }
+    scenario.estimator = args.estimator.estimator(&scenario.noise);
     scenario.record = args.out.is_some() || args.plot.is_some();
     let mut config = p.controller();
     config.lateral = spatial;
