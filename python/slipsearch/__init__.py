@@ -307,7 +307,8 @@ _TRAJECTORY_WORDS = ("phase", "controller_phase")
 
 def sim(height, vel=0.0, params=None, *, duration=10.0, push=None, push_y=None, step=None,
         retarget=None, plant="slip", table=None, gains=None, vel_y=0.0, dim=2, lag=0.0,
-        noise=None, seed=1, rate=200.0, u_max=0.35, bias_correction=False, **overrides):
+        noise=None, seed=1, rate=200.0, u_max=0.35, bias_correction=False, estimator="arc",
+        **overrides):
     """The embedded controller in closed loop, as ``slipsearch sim``: the
     summary of ``--json`` as a dict, with the trajectory of ``--out`` under
     ``"trajectory"`` (a dict of numpy arrays, one per tick).
@@ -318,7 +319,9 @@ def sim(height, vel=0.0, params=None, *, duration=10.0, push=None, push_y=None, 
     ``(vx, t)`` / ``(vx, vy, t)``; ``noise``: ``"0.005"``, ``"0.005,0.05"``
     or ``(pos_sigma, vel_sigma)``. ``table``: a CSV path or a
     :class:`GainTable` (default: the needed orbits solved on the spot, on
-    the map ``gains`` names: ``"plant"`` or ``"slip"``). A robot that falls
+    the map ``gains`` names: ``"plant"`` or ``"slip"``). ``estimator``:
+    ``"arc"`` (the flight-arc fit, default) or ``"none"`` (each tick's
+    measurement, the paper's controller). A robot that falls
     is a result (``fell = True``), not an error.
     """
     p = _params(params, overrides)
@@ -349,11 +352,14 @@ def sim(height, vel=0.0, params=None, *, duration=10.0, push=None, push_y=None, 
         "rate": _number("rate", rate),
         "u_max": u_max if isinstance(u_max, str) else _number("u_max", u_max),
         "bias_correction": bool(bias_correction),
+        "estimator": estimator,
         "table": table,
         "gains": gains,
     }
     if not isinstance(plant, str) or (gains is not None and not isinstance(gains, str)):
         raise ValueError("plant and gains are names: \"slip\", \"rigid\", \"plant\"")
+    if not isinstance(estimator, str):
+        raise ValueError(f"estimator is a name: \"arc\" or \"none\", got {estimator!r}")
     text, trajectory, warnings = _native.sim(p, request)
     for w in warnings:
         _warnings.warn(w, RuntimeWarning, stacklevel=2)

@@ -5,7 +5,7 @@ use crate::values::{angle, finite, plant};
 use crate::{bad, error, json};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use slipsearch::controller::{Gains, Target};
+use slipsearch::controller::{Estimator, Gains, Target};
 use slipsearch::number::Sig;
 use slipsearch::params::Params;
 use slipsearch::report::sim::{GainsSource, RunSummary, COLUMNS};
@@ -38,6 +38,7 @@ pub(crate) struct SimRequest {
     rate: f64,
     u_max: PyObject,
     bias_correction: bool,
+    estimator: String,
     table: Option<PathBuf>,
     gains: Option<String>,
 }
@@ -79,6 +80,16 @@ fn scenario(r: &SimRequest, spatial: bool) -> PyResult<Scenario> {
     if let Some(text) = &r.noise {
         scenario.noise = Noise::parse(text, r.seed).map_err(|e| bad(format!("noise {e}")))?;
     }
+    scenario.estimator = match r.estimator.as_str() {
+        "arc" => Estimator::arc_for_noise(scenario.noise.position, scenario.noise.velocity),
+        "none" => Estimator::None,
+        other => {
+            return Err(bad(format!(
+                "estimator `{other}` is not an estimator: give \"arc\" (the flight-arc fit) or \"none\" \
+                 (each tick's measurement)"
+            )))
+        }
+    };
     scenario.record = true;
     Ok(scenario)
 }

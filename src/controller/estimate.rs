@@ -231,12 +231,20 @@ impl ArcFit {
                 *su += u;
             }
         }
-        let est = self.estimate();
-        if est.is_none() {
+        let sums = [self.s1, self.s2]
+            .iter()
+            .chain(&self.sy)
+            .chain(&self.ssy)
+            .chain(&self.su)
+            .chain(&self.known_p)
+            .chain(&self.known_v)
+            .all(|x| x.is_finite());
+        if !sums {
             // Overflowed sums (an extreme sample): start again from the next.
             self.clear();
+            return None;
         }
-        est
+        self.estimate()
     }
 
     /// The estimate at the latest time the known motion reached.

@@ -53,6 +53,14 @@
 //! * A measurement or target that is not finite is not used: the tick holds
 //!   the last command (thrust within bounds, finite angles) and flags it.
 //!
+//! **Apex-state estimator** (on by default: [`Estimator`]). In flight the
+//! tick decides on the least-squares fit of the flight arc since liftoff
+//! ([`ArcFit`]: the measurements less the motion the commanded thrust
+//! gives), not on one measurement: the apex test, the apex decision, the
+//! flight thrust and the ascent swing's start use it. Without noise and
+//! without an attitude lag it is the measurement up to rounding;
+//! [`Estimator::None`] is the paper's controller.
+//!
 //! **Bias correction** (off by default: [`Config::bias_correction`]). On a
 //! robot that is not the SLIP each step misses the S2S prediction by a
 //! nearly constant `δ` (paper eq. 18), and the deadbeat law turns a constant

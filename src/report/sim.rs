@@ -313,6 +313,48 @@ impl<'a> RunSummary<'a> {
     }
 }
 
+/// One run of `slipsearch sim --noise-sweep`: a noise level, an estimator
+/// and the run's estimate errors.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct NoiseSweepRow {
+    /// Position noise sigma (m).
+    pub position_sigma: f64,
+    /// Velocity noise sigma (m/s).
+    pub velocity_sigma: f64,
+    /// The estimator (`"none"` or `"arc"`).
+    pub estimator: &'static str,
+    /// Whether the run fell.
+    pub fell: bool,
+    /// Its estimate errors ([`crate::sim::estimate_errors`]).
+    pub errors: EstimateErrors,
+}
+
+/// The sweep as a table: one line per run; noise levels as given.
+pub fn noise_sweep_text(rows: &[NoiseSweepRow]) -> String {
+    use crate::number::{Num, Sig};
+    let mut s = String::from(
+        "pos σ (m)  vel σ (m/s)  estimator  fell  vx RMS (m/s)  vx max (m/s)  z RMS (m)  z max (m)  \
+         apex vx − target: RMS (m/s)  max (m/s)\n",
+    );
+    for r in rows {
+        let e = &r.errors;
+        s += &format!(
+            "{:>9}  {:>11}  {:>9}  {:>4}  {:>12}  {:>12}  {:>9}  {:>9}  {:>27}  {:>9}\n",
+            Num(r.position_sigma).to_string(),
+            Sig(r.velocity_sigma).to_string(),
+            r.estimator,
+            if r.fell { "yes" } else { "no" },
+            Sig(e.vx.rms).to_string(),
+            Sig(e.vx.max).to_string(),
+            Sig(e.z.rms).to_string(),
+            Sig(e.z.max).to_string(),
+            Sig(e.tracking_vx.rms).to_string(),
+            Sig(e.tracking_vx.max).to_string(),
+        );
+    }
+    s
+}
+
 /// The trajectory CSV's columns.
 pub const COLUMNS: [&str; 27] = [
     "t",

@@ -23,6 +23,7 @@ mod continuation;
 mod continuation_exact;
 mod controller;
 mod cot;
+mod estimator;
 mod design;
 mod errors;
 mod fuzz_corpus;

@@ -121,6 +121,11 @@ pub(crate) struct SimArgs {
     /// measurement (the paper's controller).
     #[arg(long, value_enum, default_value_t = EstimatorArg::Arc)]
     estimator: EstimatorArg,
+    /// Instead of one run, a noise sweep: for each position sigma (m) of the
+    /// comma-separated list (velocity sigma 10× that per second), one run with
+    /// each estimator, and their estimate errors, e.g. 0,0.0025,0.005,0.01.
+    #[arg(long = "noise-sweep", value_name = "SIGMAS", value_delimiter = ',')]
+    noise_sweep: Option<Vec<f64>>,
     /// Correct the constant part of the S2S prediction error (the median of
     /// the last five steps' errors), e.g. for a plant that is not the SLIP.
     #[arg(long = "bias-correction")]
@@ -276,13 +281,49 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
             (solved.gains()?, GainsSource::Solved(on))
         }
     };
-    let result = match plant {
-        PlantKind::Slip => sim::run(&p, config, gains, &scenario),
+    let run_one = |scenario: &Scenario| match plant {
+        PlantKind::Slip => sim::run(&p, config, gains, scenario),
         PlantKind::Rigid => {
             let rigid = slipsearch::rigid::RigidParams::from_slip(&p);
-            slipsearch::rigid::run(&p, &rigid, config, gains, &scenario)
+            slipsearch::rigid::run(&p, &rigid, config, gains, scenario)
         }
-    }?;
+    };
+    if let Some(levels) = &args.noise_sweep {
+        let mut rows = Vec::new();
+        for &sigma in levels {
+            if !(sigma.is_finite() && sigma >= 0.0) {
+                return Err(input(format!(
+                    "--noise-sweep {sigma:?}: each position sigma must be a finite number ≥ 0 (m)"
+                )));
+            }
+            let noise = Noise {
+                position: sigma,
+                velocity: 10.0 * sigma,
+                seed: args.seed,
+            };
+            for estimator in [EstimatorArg::None, EstimatorArg::Arc] {
+                let mut sc = scenario.clone();
+                sc.record = false;
+                sc.noise = noise;
+                sc.estimator = estimator.estimator(&noise);
+                let r = run_one(&sc)?;
+                rows.push(report::sim::NoiseSweepRow {
+                    position_sigma: sigma,
+                    velocity_sigma: noise.velocity,
+                    estimator: sc.estimator.name(),
+                    fell: r.fell,
+                    errors: sim::estimate_errors(&r, &sc),
+                });
+            }
+        }
+        if args.model.json {
+            print_json(&rows)?;
+        } else {
+            emit(&report::sim::noise_sweep_text(&rows))?;
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let result = run_one(&scenario)?;
     let summary = report::sim::RunSummary::new(&result, &scenario, p.s_max, plant, source);
     if args.model.json {
         print_json(&summary)?;

@@ -1,0 +1,296 @@
+//! The controller's flight-arc estimator (issue #15, item 5): against an
+//! analytic ballistic arc with known noise, NaN samples, and in closed loop
+//! (the issue's checks, and `none` reproducing the direct measurement's
+//! published figures).
+
+use slipsearch::controller::{ArcFit, Estimator};
+use slipsearch::params::Params;
+use slipsearch::sim::{self, estimate_errors, Noise, Scenario, SimResult};
+
+use crate::fixtures::{shipped_table, step_up, PUSH, TARGET};
+
+/// A run of `scenario` on the pogox SLIP with the shipped table.
+fn run(scenario: &Scenario) -> SimResult {
+    let p = Params::pogox();
+    let t = shipped_table();
+    let r = sim::run(&p, p.controller(), t.gains(), scenario).unwrap();
+    assert!(!r.fell, "fell: {:?}", r.failure);
+    r
+}
+
+/// The issue's scenario: 60 s, 20 ms lag, 5 mm / 5 cm/s noise.
+fn noisy(seed: u64, estimator: Estimator) -> Scenario {
+    let mut sc = Scenario::new(60.0, TARGET);
+    sc.lag = 0.02;
+    sc.noise = Noise {
+        position: 0.005,
+        velocity: 0.05,
+        seed,
+    };
+    sc.estimator = estimator;
+    sc
+}
+
+/// A ballistic arc under a known, changing thrust: per tick `dt` the
+/// acceleration `a_k` is held; the exact state after each tick.
+struct Arc {
+    dt: f64,
+    accel: Vec<[f64; 3]>,
+    p0: [f64; 3],
+    v0: [f64; 3],
+}
+
+impl Arc {
+    fn new(n: usize) -> Arc {
+        let (m, g) = (2.5, 9.81);
+        // A thrust and a leg angle that change every tick, as a swing does.
+        let accel = (0..n)
+            .map(|k| {
+                let s = k as f64 / n as f64;
+                let theta = 0.3 * (1.0 - s);
+                let n = [libm::sin(theta), 0.1 * s, -libm::cos(theta)];
+                ArcFit::thrust_accel(15.0 + 5.0 * s, n, m, g)
+            })
+            .collect();
+        Arc {
+            dt: 0.005,
+            accel,
+            p0: [1.0, -0.2, 0.6],
+            v0: [0.5, 0.1, 2.3],
+        }
+    }
+
+    /// The exact state at each of the `n` sample times (k dt).
+    fn states(&self) -> Vec<([f64; 3], [f64; 3])> {
+        let (mut p, mut v) = (self.p0, self.v0);
+        let mut out = Vec::new();
+        for a in &self.accel {
+            out.push((p, v));
+            for i in 0..3 {
+                p[i] += v[i] * self.dt + 0.5 * a[i] * self.dt * self.dt;
+                v[i] += a[i] * self.dt;
+            }
+        }
+        out
+    }
+
+    /// Feeds the samples (noise `sp` m, `sv` m/s from `rng`; sample `k`
+    /// replaced by NaN where `skip(k)`) to a fit of weight `w`; the last
+    /// estimate.
+    fn fit(
+        &self,
+        w: f64,
+        noise: Option<(f64, f64, &mut sim::noise::Gaussian)>,
+        skip: impl Fn(usize) -> bool,
+    ) -> slipsearch::controller::ArcState {
+        let mut fit = ArcFit::new(w);
+        let mut noise = noise;
+        let mut last = None;
+        for (k, ((p, v), a)) in self.states().into_iter().zip(&self.accel).enumerate() {
+            let (mut p, mut v) = (p, v);
+            if let Some((sp, sv, rng)) = noise.as_mut() {
+                for x in &mut p {
+                    *x += *sp * rng.normal();
+                }
+                for x in &mut v {
+                    *x += *sv * rng.normal();
+                }
+            }
+            if skip(k) {
+                p[0] = f64::NAN;
+            }
+            last = fit.add(k as f64 * self.dt, p, v).or(last);
+            fit.hold(*a);
+        }
+        last.unwrap()
+    }
+}
+
+/// Without noise the fit returns the exact state of the arc at its last
+/// sample (the known motion is integrated exactly: constant acceleration
+/// per tick).
+#[test]
+fn exact_on_a_noise_free_arc() {
+    let arc = Arc::new(80);
+    let (p, v) = *arc.states().last().unwrap();
+    for w in [0.0, 0.01, 1.0] {
+        let est = arc.fit(w, None, |_| false);
+        for i in 0..3 {
+            assert!((est.position[i] - p[i]).abs() < 1e-12, "{w}: {est:?}");
+            assert!((est.velocity[i] - v[i]).abs() < 1e-12, "{w}: {est:?}");
+        }
+        assert_eq!(est.samples, 80);
+    }
+}
+
+/// The velocity estimate's spread over 4000 noisy arcs is the weighted
+/// least-squares theory: `var v̂ = σ_p² / (S2 − S1²/n + w n)`, `w = (σ_p/σ_v)²`,
+/// which for positions alone (w = 0) is `12 σ_p² / (N T²)` up to
+/// `(N² − 1)/N²`; and the estimate is unbiased.
+#[test]
+fn velocity_variance_is_the_least_squares_theory() {
+    let n = 80;
+    let arc = Arc::new(n);
+    let (_, v_true) = *arc.states().last().unwrap();
+    let trials = 4000;
+    let mut rng = sim::noise::Gaussian::new(11);
+    for (sp, sv) in [(0.005, 1e9), (0.005, 0.05)] {
+        let w = if sv > 1e8 { 0.0 } else { (sp / sv) * (sp / sv) };
+        let errs: Vec<f64> = (0..trials)
+            .map(|_| arc.fit(w, Some((sp, sv, &mut rng)), |_| false).velocity[0] - v_true[0])
+            .collect();
+        let mean = errs.iter().sum::<f64>() / trials as f64;
+        let var = errs.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / (trials - 1) as f64;
+        // Sample times s_k = k dt.
+        let s: Vec<f64> = (0..n).map(|k| k as f64 * arc.dt).collect();
+        let s1: f64 = s.iter().sum();
+        let s2: f64 = s.iter().map(|x| x * x).sum();
+        let theory = sp * sp / (s2 - s1 * s1 / n as f64 + w * n as f64);
+        if w == 0.0 {
+            // The textbook form with T = N dt: S2 − S1²/n = dt² N (N² − 1)/12.
+            let t_span = n as f64 * arc.dt;
+            let textbook = 12.0 * sp * sp / (n as f64 * t_span * t_span);
+            let exact_ratio = (n * n) as f64 / (n * n - 1) as f64;
+            assert!((theory / textbook - exact_ratio).abs() < 1e-9);
+        }
+        // The sample variance of 4000 draws has a relative SE of sqrt(2/4000)
+        // = 2.2 %: 5 SE.
+        assert!(
+            (var / theory - 1.0).abs() < 0.11,
+            "σ_v {sv}: var {var:e}, theory {theory:e}"
+        );
+        assert!(
+            mean.abs() < 5.0 * (theory / trials as f64).sqrt(),
+            "bias {mean}"
+        );
+    }
+}
+
+/// A NaN sample is skipped: the estimate is the fit of the other samples
+/// (the known motion still advanced over the skipped ticks), and the fit
+/// goes on.
+#[test]
+fn nan_samples_are_skipped() {
+    let arc = Arc::new(60);
+    let (p, v) = *arc.states().last().unwrap();
+    let skip = |k: usize| k % 7 == 3 || k == 59;
+    let est = arc.fit(0.01, None, skip);
+    for i in 0..3 {
+        assert!((est.position[i] - p[i]).abs() < 1e-12, "{est:?}");
+        assert!((est.velocity[i] - v[i]).abs() < 1e-12, "{est:?}");
+    }
+    assert_eq!(est.samples as usize, (0..60).filter(|&k| !skip(k)).count());
+    // With noise: the batch weighted least squares of the finite samples
+    // alone, solved here from the exact known motion (independent of the
+    // fit's running sums), forward velocity.
+    let (sp, sv, w) = (0.005, 0.05, 0.01);
+    let with_nan = arc.fit(w, Some((sp, sv, &mut sim::noise::Gaussian::new(3))), skip);
+    let mut rng = sim::noise::Gaussian::new(3);
+    let states = arc.states();
+    let (mut n, mut s1, mut s2, mut sy, mut ssy, mut su) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for (k, (p, v)) in states.iter().enumerate() {
+        // The same draws, in the same order, as `Arc::fit`.
+        let noise_p: Vec<f64> = (0..3).map(|_| sp * rng.normal()).collect();
+        let noise_v: Vec<f64> = (0..3).map(|_| sv * rng.normal()).collect();
+        if skip(k) {
+            continue;
+        }
+        let s = k as f64 * arc.dt;
+        // Known motion since the first sample: the state less the free line.
+        let known_p = p[0] - arc.p0[0] - arc.v0[0] * s;
+        let known_v = v[0] - arc.v0[0];
+        let y = p[0] + noise_p[0] - known_p;
+        let u = v[0] + noise_v[0] - known_v;
+        n += 1.0;
+        s1 += s;
+        s2 += s * s;
+        sy += y;
+        ssy += s * y;
+        su += u;
+    }
+    let det = n * (s2 + w * n) - s1 * s1;
+    let v0 = (n * (ssy + w * su) - s1 * sy) / det;
+    let v_last = v0 + (v[0] - arc.v0[0]);
+    assert!(
+        (with_nan.velocity[0] - v_last).abs() < 1e-12,
+        "{} vs {v_last}",
+        with_nan.velocity[0]
+    );
+}
+
+/// The issue's check: with 5 mm / 5 cm/s noise and a 20 ms lag, the apex
+/// velocity the controller decides on is within 0.03 m/s RMS of the true
+/// apex's over 60 s (seeds 1–3); the direct measurement's error is over
+/// ten times larger, and the apexes' RMS distance from the target at
+/// least halves.
+#[test]
+fn noise_check_of_the_issue() {
+    for seed in 1..=3 {
+        let arc = run(&noisy(seed, Estimator::arc_for_noise(0.005, 0.05)));
+        let none = run(&noisy(seed, Estimator::None));
+        let (ea, en) = (
+            estimate_errors(&arc, &noisy(seed, Estimator::None)),
+            estimate_errors(&none, &noisy(seed, Estimator::None)),
+        );
+        assert!(ea.count > 30, "{ea:?}");
+        assert!(ea.vx.rms <= 0.03 && ea.vx.max < 0.03, "seed {seed}: {ea:?}");
+        assert!(ea.vx.rms * 10.0 < en.vx.rms, "seed {seed}: {ea:?} {en:?}");
+        assert!(ea.z.rms * 4.0 < en.z.rms, "seed {seed}: {ea:?} {en:?}");
+        assert!(
+            ea.tracking_vx.rms * 2.0 < en.tracking_vx.rms,
+            "seed {seed}: {ea:?} {en:?}"
+        );
+    }
+}
+
+/// `none` is the paper's direct measurement as it was before the
+/// estimator: it reproduces the figures the README published for it (the
+/// six seeds' mean apex `vx`, printed to three digits: 0.438, 0.492,
+/// 0.453, 0.487, 0.445, 0.469) and the issue's measured RMS apex error
+/// against the target, 0.09–0.15 m/s (max 0.29) for seeds 1–3.
+#[test]
+fn none_reproduces_the_direct_measurement() {
+    let published = [0.438, 0.492, 0.453, 0.487, 0.445, 0.469];
+    for (seed, want) in (1..=6).zip(published) {
+        let sc = noisy(seed, Estimator::None);
+        let r = run(&sc);
+        let mean = r.apexes.iter().map(|a| a.vx).sum::<f64>() / r.apexes.len() as f64;
+        assert!((mean - want).abs() <= 0.0005, "seed {seed}: {mean}");
+        if seed <= 3 {
+            let e = estimate_errors(&r, &sc).tracking_vx;
+            assert!(e.rms >= 0.085 && e.rms <= 0.155, "seed {seed}: {e:?}");
+            assert!(e.max <= 0.295, "seed {seed}: {e:?}");
+        }
+    }
+}
+
+/// Without noise (and without a lag, which the estimator does not model:
+/// there the commanded leg angle is not the applied one, and the decisions
+/// move by up to 4e-3 m/s) the estimator changes no apex (true or decided)
+/// by more than 1e-6 m/s or 1e-6 m: steady, with a push, on a step.
+#[test]
+fn without_noise_the_estimator_changes_nothing() {
+    let steady = Scenario::new(20.0, TARGET);
+    let mut push = steady.clone();
+    push.pushes.push(PUSH);
+    let mut step = steady.clone();
+    step.ground = step_up();
+    for (name, sc) in [("steady", steady), ("push", push), ("step", step)] {
+        let mut none = sc.clone();
+        none.estimator = Estimator::None;
+        let (a, b) = (run(&sc), run(&none));
+        assert_eq!(a.apexes.len(), b.apexes.len(), "{name}");
+        for (x, y) in a.apexes.iter().zip(&b.apexes) {
+            assert!(
+                (x.vx - y.vx).abs() < 1e-6 && (x.z - y.z).abs() < 1e-6,
+                "{name}: {x:?} {y:?}"
+            );
+        }
+        for (x, y) in a.decisions.iter().zip(&b.decisions) {
+            assert!(
+                (x.velocity[0] - y.velocity[0]).abs() < 1e-6 && (x.z - y.z).abs() < 1e-6,
+                "{name}: {x:?} {y:?}"
+            );
+        }
+    }
+}
