@@ -301,7 +301,11 @@ impl ArcFit {
             *p = o + p0 + v0 * s + kp;
             *v = v0 + kv;
         }
-        let finite = out.position.iter().chain(&out.velocity).all(|x| x.is_finite());
+        let finite = out
+            .position
+            .iter()
+            .chain(&out.velocity)
+            .all(|x| x.is_finite());
         finite.then_some(out)
     }
 }

@@ -3,8 +3,8 @@
 use crate::io::csv::num;
 use crate::io::{CsvFile, WriteError};
 use crate::sim::{
-    ApexRecord, Decision, EstimateErrors, FlagCounts, GroundStep, PredictionErrors, Push, Retarget, Scenario,
-    SimResult, TickSample,
+    ApexRecord, Decision, EstimateErrors, FlagCounts, GroundStep, PredictionErrors, Push, Retarget,
+    Scenario, SimResult, TickSample,
 };
 use crate::solve::plant::PlantKind;
 use serde::Serialize;

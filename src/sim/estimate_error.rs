@@ -66,11 +66,7 @@ pub fn estimate_errors(result: &SimResult, scenario: &Scenario) -> EstimateError
             .iter()
             .min_by(|a, b| (a.t - d.t).abs().total_cmp(&(b.t - d.t).abs()));
         if let Some(a) = nearest.filter(|a| (a.t - d.t).abs() <= PAIR_WINDOW) {
-            pairs.push((
-                d.velocity[0] - a.vx,
-                d.velocity[1] - a.vy,
-                d.z - a.z,
-            ));
+            pairs.push((d.velocity[0] - a.vx, d.velocity[1] - a.vy, d.z - a.z));
         }
     }
     EstimateErrors {
