@@ -286,9 +286,16 @@ impl ArcFit {
             else {
                 continue;
             };
-            let r1 = ssy + w * su;
-            let p0 = (m11 * sy - self.s1 * r1) / det;
-            let v0 = (self.n * r1 - self.s1 * sy) / det;
+            let (p0, v0) = if self.n == 1.0 {
+                // One sample (w > 0): the sample itself, without rounding.
+                (sy, su)
+            } else {
+                let r1 = ssy + w * su;
+                (
+                    (m11 * sy - self.s1 * r1) / det,
+                    (self.n * r1 - self.s1 * sy) / det,
+                )
+            };
             let (Some(p), Some(v), Some(&kp), Some(&kv), Some(&o)) = (
                 out.position.get_mut(i),
                 out.velocity.get_mut(i),

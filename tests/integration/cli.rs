@@ -955,6 +955,10 @@ fn sim_rigid_reads_the_rigid_plant_keys() {
                 "8",
                 "--plant",
                 "rigid",
+                // The figures below are the direct measurement's (the arc
+                // estimator moves the tracking stance's δ to −0.111).
+                "--estimator",
+                "none",
                 "--json",
                 "--set",
                 set,

@@ -320,8 +320,14 @@ mod closed_loop {
         let table = shipped_table();
         let rigid = RigidParams::from_slip(p);
         let clock = std::time::Instant::now();
+        // The paper's direct measurement, which the figures below were
+        // measured with (the default estimator, fitted to the SLIP's
+        // flight, moves the tracking stance's speed to 0.393 m/s).
         let r = slipsearch::rigid::run(p, &rigid, p.controller(), table.gains(), &{
-            Scenario::new(20.0, TARGET)
+            Scenario {
+                estimator: slipsearch::controller::Estimator::None,
+                ..Scenario::new(20.0, TARGET)
+            }
         })
         .unwrap();
         (r, clock.elapsed().as_secs_f64())
