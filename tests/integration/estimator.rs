@@ -294,3 +294,55 @@ fn without_noise_the_estimator_changes_nothing() {
         }
     }
 }
+
+/// In the controller, NaN measurements in flight are skipped without
+/// poisoning the fit: driven along the exact flight its own commands give
+/// (thrust along the commanded leg, held per tick), from rising flight to
+/// the apex, the controller decides on the exact apex-tick velocity and
+/// ballistic height with every fifth measurement NaN as without any.
+#[test]
+fn nan_measurements_do_not_poison_the_controller() {
+    use slipsearch::controller::{foot_direction, Controller, Measurement};
+    let p = Params::pogox();
+    let table = shipped_table();
+    let decide = |nan_every: usize| {
+        let mut ctl = Controller::new(p.controller(), table.gains(), 0.0).unwrap();
+        let dt = ctl.config().dt();
+        let (mut pos, mut vel) = ([0.0, 0.0, 0.8], [0.45, 0.0, 1.5]);
+        for k in 0..400 {
+            let mut m = Measurement {
+                position: pos,
+                velocity: vel,
+                contact: false,
+                target: TARGET,
+            };
+            if nan_every > 0 && k % nan_every == 2 {
+                m.position[0] = f64::NAN;
+            }
+            let cmd = ctl.tick(&m);
+            if let Some(d) = ctl.apex() {
+                // The decision's height: the ballistic apex from the tick's
+                // state (under the CLF's varying thrust the fit has to
+                // subtract), and its velocity.
+                let g_e = ctl.config().g_e();
+                let z = pos[2] + vel[2] * vel[2] / (2.0 * g_e);
+                assert!((d.z - z).abs() < 1e-9, "{} vs {z}", d.z);
+                return (d.velocity[0], vel[0], k);
+            }
+            let a = ArcFit::thrust_accel(cmd.thrust, foot_direction(cmd.leg), p.m, p.g);
+            for i in 0..3 {
+                pos[i] += vel[i] * dt + 0.5 * a[i] * dt * dt;
+                vel[i] += a[i] * dt;
+            }
+        }
+        panic!("no apex decided");
+    };
+    let (clean, truth, k) = decide(0);
+    let (with_nan, truth_nan, k_nan) = decide(5);
+    assert!(k > 50 && k == k_nan, "{k} {k_nan}");
+    assert!((clean - truth).abs() < 1e-9, "{clean} vs {truth}");
+    assert!(
+        (with_nan - truth_nan).abs() < 1e-9,
+        "{with_nan} vs {truth_nan}"
+    );
+}
