@@ -3,8 +3,8 @@
 use crate::io::csv::num;
 use crate::io::{CsvFile, WriteError};
 use crate::sim::{
-    ApexRecord, Decision, FlagCounts, GroundStep, PredictionErrors, Push, Retarget, Scenario,
-    SimResult, TickSample,
+    ApexRecord, Decision, EstimateErrors, FlagCounts, GroundStep, PredictionErrors, Push, Retarget,
+    Scenario, SimResult, TickSample,
 };
 use crate::solve::plant::PlantKind;
 use serde::Serialize;
@@ -100,6 +100,12 @@ pub struct RunSummary<'a> {
     /// ([`crate::sim::prediction_errors`]): the model mismatch the error
     /// invariant set must absorb.
     pub prediction_errors: PredictionErrors,
+    /// The controller's estimator of the apex state (`"arc"` or `"none"`).
+    pub estimator: &'static str,
+    /// The apex state the controller decided on against the plant's true
+    /// apexes: RMS and largest error of `vx`, `vy` and `z`
+    /// ([`crate::sim::estimate_errors`]).
+    pub estimate_errors: EstimateErrors,
     /// The steady hop of an undisturbed run (no push, step or retarget,
     /// at least eight apexes), from the sixth apex on: what a table's
     /// gains deliver on this plant, offset and all. `null` otherwise.
@@ -216,6 +222,8 @@ impl<'a> RunSummary<'a> {
             ground_steps: scenario.ground.steps(),
             retargets: &scenario.retargets,
             prediction_errors: crate::sim::prediction_errors(result),
+            estimator: scenario.estimator.name(),
+            estimate_errors: crate::sim::estimate_errors(result, scenario),
             steady: Steady::of(result, scenario),
         }
     }
@@ -273,6 +281,20 @@ impl<'a> RunSummary<'a> {
             self.prediction_errors.max_abs,
             self.prediction_errors.steps.len()
         );
+        let e = &self.estimate_errors;
+        s += &format!(
+            "apex estimate ({}) against the true apex over {} decisions: vx RMS {:.4} m/s \
+             (max {:.4}), z RMS {:.4} m (max {:.4}); apex vx against the target: RMS {:.4} m/s \
+             (max {:.4})\n",
+            self.estimator,
+            e.count,
+            e.vx.rms,
+            e.vx.max,
+            e.z.rms,
+            e.z.max,
+            e.tracking_vx.rms,
+            e.tracking_vx.max
+        );
         let f = self.flags;
         if f.table_clamped + f.table_failed + f.saturated + f.invalid_measurement > 0 {
             s += &format!(
@@ -289,6 +311,48 @@ impl<'a> RunSummary<'a> {
         }
         s
     }
+}
+
+/// One run of `slipsearch sim --noise-sweep`: a noise level, an estimator
+/// and the run's estimate errors.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct NoiseSweepRow {
+    /// Position noise sigma (m).
+    pub position_sigma: f64,
+    /// Velocity noise sigma (m/s).
+    pub velocity_sigma: f64,
+    /// The estimator (`"none"` or `"arc"`).
+    pub estimator: &'static str,
+    /// Whether the run fell.
+    pub fell: bool,
+    /// Its estimate errors ([`crate::sim::estimate_errors`]).
+    pub errors: EstimateErrors,
+}
+
+/// The sweep as a table: one line per run; noise levels as given.
+pub fn noise_sweep_text(rows: &[NoiseSweepRow]) -> String {
+    use crate::number::{Num, Sig};
+    let mut s = String::from(
+        "pos σ (m)  vel σ (m/s)  estimator  fell  vx RMS (m/s)  vx max (m/s)  z RMS (m)  z max (m)  \
+         apex vx − target: RMS (m/s)  max (m/s)\n",
+    );
+    for r in rows {
+        let e = &r.errors;
+        s += &format!(
+            "{:>9}  {:>11}  {:>9}  {:>4}  {:>12}  {:>12}  {:>9}  {:>9}  {:>27}  {:>9}\n",
+            Num(r.position_sigma).to_string(),
+            Sig(r.velocity_sigma).to_string(),
+            r.estimator,
+            if r.fell { "yes" } else { "no" },
+            Sig(e.vx.rms).to_string(),
+            Sig(e.vx.max).to_string(),
+            Sig(e.z.rms).to_string(),
+            Sig(e.z.max).to_string(),
+            Sig(e.tracking_vx.rms).to_string(),
+            Sig(e.tracking_vx.max).to_string(),
+        );
+    }
+    s
 }
 
 /// The trajectory CSV's columns.

@@ -25,6 +25,7 @@ mod controller;
 mod cot;
 mod design;
 mod errors;
+mod estimator;
 mod fuzz_corpus;
 mod gaintable;
 mod hardening;
