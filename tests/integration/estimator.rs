@@ -218,13 +218,16 @@ fn nan_samples_are_skipped() {
     );
 }
 
-/// The issue's check: with 5 mm / 5 cm/s noise and a 20 ms lag, the apex
-/// velocity the controller decides on is within 0.03 m/s RMS of the true
+/// With 5 mm / 5 cm/s noise and a 20 ms lag, the apex velocity the
+/// controller decides on is within 0.03 m/s RMS (and max) of the true
 /// apex's over 60 s (seeds 1–3); the direct measurement's error is over
 /// ten times larger, and the apexes' RMS distance from the target at
-/// least halves.
+/// least halves. (The issue's own figure, that RMS distance of the true
+/// apexes from the target ≤ 0.03 m/s, is not reached: 0.028–0.040, of
+/// which the 20 ms lag alone leaves +0.021 without noise; README,
+/// "Closed-loop simulation".)
 #[test]
-fn noise_check_of_the_issue() {
+fn the_decided_velocity_is_within_3_cm_per_s_of_the_true_apex() {
     for seed in 1..=3 {
         let arc = run(&noisy(seed, Estimator::arc_for_noise(0.005, 0.05)));
         let none = run(&noisy(seed, Estimator::None));
