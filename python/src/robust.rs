@@ -3,7 +3,7 @@
 
 use crate::calls::axis;
 use crate::params::PyParams;
-use crate::values::{angle, finite, plant, threads};
+use crate::values::{angle, finite, gains_on, plant, threads};
 use crate::{bad, error, json};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -77,22 +77,7 @@ fn resolve(py: Python<'_>, p: &Params, r: &LoopRequest, lateral: bool) -> PyResu
             target.h_d, p.l0
         )));
     }
-    let gains_on = match r.gains.as_deref() {
-        None | Some("plant") => plant,
-        Some("slip") => PlantKind::Slip,
-        Some(other) => {
-            return Err(bad(format!(
-                "gains `{other}` is not a map: give \"plant\" (the run's plant's) or \"slip\""
-            )))
-        }
-    };
-    if let (Some(path), Some(_)) = (&r.table, &r.gains) {
-        return Err(bad(format!(
-            "gains chooses the map the gains are solved on when no table is given, but table {} \
-             gives the gains: leave out gains or table",
-            path.display()
-        )));
-    }
+    let gains_on = gains_on(r.gains.as_deref(), r.table.as_deref(), plant)?;
     let mut config = p.controller();
     config.lateral = lateral;
     config.rate_hz = finite("rate", r.rate)?;

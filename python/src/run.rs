@@ -1,7 +1,7 @@
 //! A closed-loop run: the work of `slipsearch sim`, done the same way.
 
 use crate::params::PyParams;
-use crate::values::{angle, finite, plant};
+use crate::values::{angle, finite, gains_on, plant};
 use crate::{bad, error, json};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -172,22 +172,7 @@ pub(crate) fn sim<'py>(
         )));
     }
     let spatial = r.dim == 3;
-    let gains_on = match r.gains.as_deref() {
-        None | Some("plant") => plant,
-        Some("slip") => PlantKind::Slip,
-        Some(other) => {
-            return Err(bad(format!(
-                "gains `{other}` is not a map: give \"plant\" (the run's plant's) or \"slip\""
-            )))
-        }
-    };
-    if let (Some(path), Some(_)) = (&r.table, &r.gains) {
-        return Err(bad(format!(
-            "gains chooses the map the gains are solved on when no table is given, but table \
-             {} gives the gains (its sidecar names their plant): leave out gains or table",
-            path.display()
-        )));
-    }
+    let gains_on = gains_on(r.gains.as_deref(), r.table.as_deref(), plant)?;
     let scenario = scenario(r, spatial)?;
     let mut config = p.controller();
     config.lateral = spatial;

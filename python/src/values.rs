@@ -79,6 +79,33 @@ pub(crate) fn plant(name: &str) -> PyResult<PlantKind> {
     }
 }
 
+/// The map the gains are solved on when no table is given: `gains`
+/// `"plant"` (the run's, the default) or `"slip"`; refused beside a table,
+/// which gives the gains itself.
+pub(crate) fn gains_on(
+    gains: Option<&str>,
+    table: Option<&std::path::Path>,
+    plant: PlantKind,
+) -> PyResult<PlantKind> {
+    let on = match gains {
+        None | Some("plant") => plant,
+        Some("slip") => PlantKind::Slip,
+        Some(other) => {
+            return Err(bad(format!(
+                "gains `{other}` is not a map: give \"plant\" (the run's plant's) or \"slip\""
+            )))
+        }
+    };
+    if let (Some(path), Some(_)) = (table, gains) {
+        return Err(bad(format!(
+            "gains chooses the map the gains are solved on when no table is given, but table \
+             {} gives the gains: leave out gains or table",
+            path.display()
+        )));
+    }
+    Ok(on)
+}
+
 /// The Jacobian method named `name` (`"fd"` or `"exact"`), refused for a
 /// plant without an exact Jacobian.
 pub(crate) fn jacobian(name: &str, plant: PlantKind) -> PyResult<JacobianMethod> {

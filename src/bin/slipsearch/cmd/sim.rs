@@ -170,7 +170,7 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
     if let (Some(path), Some(_)) = (&args.table, args.gains) {
         return Err(input(format!(
             "--gains chooses the map the gains are solved on when no table is given, but --table \
-             {} gives the gains (its sidecar names their plant): leave out --gains or --table",
+             {} gives the gains: leave out --gains or --table",
             path.display()
         )));
     }
