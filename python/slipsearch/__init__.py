@@ -192,6 +192,24 @@ def _axis(name, values):
         raise ValueError(f"{name} must be a list of numbers or a range \"START:STOP:STEP\"") from None
 
 
+
+def _grid_arrays(columns, shape, flags, counts, words):
+    """The columns of a grid's rows as numpy arrays of ``shape``: booleans
+    for ``flags``, int64 for ``counts``, objects for ``words``, float64 for
+    the rest."""
+    out = {}
+    for name, values in columns.items():
+        if name in flags:
+            dtype = bool
+        elif name in counts:
+            dtype = _np.int64
+        elif name in words:
+            dtype = object
+        else:
+            dtype = _np.float64
+        out[name] = _np.array(values, dtype=dtype).reshape(shape)
+    return out
+
 def table(heights, vels, params=None, *, threads=None, jacobian="fd", plant="slip",
           force=False, **overrides):
     """A gain table over ``heights`` x ``vels`` (lists of increasing numbers,
@@ -214,18 +232,7 @@ def table(heights, vels, params=None, *, threads=None, jacobian="fd", plant="sli
         p, _axis("heights", heights), _axis("vels", vels), plant, jacobian, threads,
         bool(force),
     )
-    out = {}
-    for name, values in columns.items():
-        if name in _FLAGS:
-            a = _np.array(values, dtype=bool)
-        elif name in _COUNTS:
-            a = _np.array(values, dtype=_np.int64)
-        elif name in _WORDS:
-            a = _np.array(values, dtype=object)
-        else:
-            a = _np.array(values, dtype=_np.float64)
-        out[name] = a.reshape(nh, nv)
-    return out
+    return _grid_arrays(columns, (nh, nv), _FLAGS, _COUNTS, _WORDS)
 
 
 def table_frame(heights, vels, params=None, **kwargs):
@@ -490,18 +497,7 @@ def basin(height, vel, z, vx, *, plant="slip", table=None, gains=None, hops=2, r
     columns, nz, nv, warnings = _native.basin(p, request, _axis("z", z), _axis("vx", vx),
                                               int(hops))
     _warn_all(warnings)
-    out = {}
-    for name, values in columns.items():
-        if name in _BASIN_FLAGS:
-            a = _np.array(values, dtype=bool)
-        elif name in _BASIN_COUNTS:
-            a = _np.array(values, dtype=_np.int64)
-        elif name in _BASIN_WORDS:
-            a = _np.array(values, dtype=object)
-        else:
-            a = _np.array(values, dtype=_np.float64)
-        out[name] = a.reshape(nz, nv)
-    return out
+    return _grid_arrays(columns, (nz, nv), _BASIN_FLAGS, _BASIN_COUNTS, _BASIN_WORDS)
 
 
 def push_limit(height, vel, phases, *, push_duration=0.1, direction="forward", plant="slip",
