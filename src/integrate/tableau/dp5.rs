@@ -16,7 +16,9 @@
 //! ```
 //!
 //! The last stage is evaluated at the new point (FSAL: first same as last),
-//! so an accepted step costs six right-hand-side evaluations.
+//! so an accepted step costs six right-hand-side evaluations. The order
+//! conditions of `b`, `b̂` and the dense output are checked over all rooted
+//! trees in `tableau::order`'s tests.
 
 pub const C2: f64 = 1.0 / 5.0;
 pub const C3: f64 = 3.0 / 10.0;
@@ -59,90 +61,3 @@ pub const D4: f64 = -10690763975.0 / 1880347072.0;
 pub const D5: f64 = 701980252875.0 / 199316789632.0;
 pub const D6: f64 = -1453857185.0 / 822651844.0;
 pub const D7: f64 = 69997945.0 / 29380423.0;
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    const B: [f64; 7] = [A71, 0.0, A73, A74, A75, A76, 0.0];
-    const C: [f64; 7] = [0.0, C2, C3, C4, C5, 1.0, 1.0];
-
-    fn a() -> [[f64; 7]; 7] {
-        let mut a = [[0.0; 7]; 7];
-        a[1][0] = A21;
-        a[2][..2].copy_from_slice(&[A31, A32]);
-        a[3][..3].copy_from_slice(&[A41, A42, A43]);
-        a[4][..4].copy_from_slice(&[A51, A52, A53, A54]);
-        a[5][..5].copy_from_slice(&[A61, A62, A63, A64, A65]);
-        a[6][..6].copy_from_slice(&[A71, 0.0, A73, A74, A75, A76]);
-        a
-    }
-
-    #[test]
-    fn rows_sum_to_nodes() {
-        let a = a();
-        for i in 0..7 {
-            let s: f64 = a[i].iter().sum();
-            assert!((s - C[i]).abs() < 1e-14, "row {i}");
-        }
-    }
-
-    /// The order conditions of a fifth-order method (Butcher trees up to
-    /// order 5, the "bushy" and "tall" ones that catch a wrong coefficient).
-    #[test]
-    fn fifth_order_conditions() {
-        let a = a();
-        let dot = |u: &[f64; 7], v: &[f64; 7]| (0..7).map(|i| u[i] * v[i]).sum::<f64>();
-        let pow = |k: i32| {
-            let mut v = [0.0; 7];
-            for i in 0..7 {
-                v[i] = C[i].powi(k);
-            }
-            v
-        };
-        let amul = |v: &[f64; 7]| {
-            let mut w = [0.0; 7];
-            for i in 0..7 {
-                w[i] = (0..7).map(|j| a[i][j] * v[j]).sum();
-            }
-            w
-        };
-        for k in 0..5 {
-            // Σ b c^k = 1/(k+1)
-            assert!(
-                (dot(&B, &pow(k)) - 1.0 / (k as f64 + 1.0)).abs() < 1e-14,
-                "k={k}"
-            );
-        }
-        // Σ b A c = 1/6, Σ b A c² = 1/12, Σ b A A c = 1/24, Σ b A A A c = 1/120
-        let ac = amul(&pow(1));
-        assert!((dot(&B, &ac) - 1.0 / 6.0).abs() < 1e-14);
-        assert!((dot(&B, &amul(&pow(2))) - 1.0 / 12.0).abs() < 1e-14);
-        assert!((dot(&B, &amul(&ac)) - 1.0 / 24.0).abs() < 1e-14);
-        assert!((dot(&B, &amul(&amul(&ac))) - 1.0 / 120.0).abs() < 1e-14);
-        assert!((dot(&B, &amul(&pow(3))) - 1.0 / 20.0).abs() < 1e-14);
-        // Σ b c A c = 1/8, Σ b c² A c = 1/10
-        let mut cac = [0.0; 7];
-        let mut c2ac = [0.0; 7];
-        for i in 0..7 {
-            cac[i] = C[i] * ac[i];
-            c2ac[i] = C[i] * C[i] * ac[i];
-        }
-        assert!((dot(&B, &cac) - 1.0 / 8.0).abs() < 1e-14);
-        assert!((dot(&B, &c2ac) - 1.0 / 10.0).abs() < 1e-14);
-    }
-
-    /// The embedded weights b̂ = b − e are of order 4 and sum to one.
-    #[test]
-    fn embedded_weights_are_fourth_order() {
-        let e = [E1, 0.0, E3, E4, E5, E6, E7];
-        let mut bh = [0.0; 7];
-        for i in 0..7 {
-            bh[i] = B[i] - e[i];
-        }
-        for k in 0..4 {
-            let s: f64 = (0..7).map(|i| bh[i] * C[i].powi(k)).sum();
-            assert!((s - 1.0 / (k as f64 + 1.0)).abs() < 1e-14, "k={k}");
-        }
-    }
-}
