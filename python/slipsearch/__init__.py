@@ -313,7 +313,7 @@ _TRAJECTORY_WORDS = ("phase", "controller_phase")
 
 def sim(height, vel=0.0, params=None, *, duration=10.0, push=None, push_y=None, step=None,
         retarget=None, plant="slip", table=None, gains=None, vel_y=0.0, dim=2, lag=0.0,
-        noise=None, seed=1, rate=200.0, u_max=0.35, bias_correction=False, estimator="arc",
+        lag_model=None, noise=None, seed=1, rate=200.0, u_max=0.35, bias_correction=False, estimator="arc",
         **overrides):
     """The embedded controller in closed loop, as ``slipsearch sim``: the
     summary of ``--json`` as a dict, with the trajectory of ``--out`` under
@@ -327,7 +327,10 @@ def sim(height, vel=0.0, params=None, *, duration=10.0, push=None, push_y=None, 
     :class:`GainTable` (default: the needed orbits solved on the spot, on
     the map ``gains`` names: ``"plant"`` or ``"slip"``). ``estimator``:
     ``"arc"`` (the flight-arc fit, default) or ``"none"`` (each tick's
-    measurement, the paper's controller). A robot that falls
+    measurement, the paper's controller). ``lag_model``: the attitude lag
+    (s) the controller is told and models, as ``--lag-model`` (default
+    ``None``: ``lag`` on the SLIP plant with ``estimator="arc"``, 0 with
+    ``"none"`` and on the rigid plant). A robot that falls
     is a result (``fell = True``), not an error.
     """
     p = _params(params, overrides)
@@ -353,6 +356,7 @@ def sim(height, vel=0.0, params=None, *, duration=10.0, push=None, push_y=None, 
         "step": _texts("step", step, lambda r, x: f"{r}m@{x}m"),
         "retarget": _texts("retarget", retarget, lambda *v: ",".join(v[:-1]) + f"@{v[-1]}s"),
         "lag": _number("lag", lag),
+        "lag_model": None if lag_model is None else _number("lag_model", lag_model),
         "noise": noise,
         "seed": int(seed),
         "rate": _number("rate", rate),

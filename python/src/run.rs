@@ -33,6 +33,7 @@ pub(crate) struct SimRequest {
     step: Vec<String>,
     retarget: Vec<String>,
     lag: f64,
+    lag_model: Option<f64>,
     noise: Option<String>,
     seed: u64,
     rate: f64,
@@ -55,6 +56,7 @@ fn scenario(r: &SimRequest, spatial: bool) -> PyResult<Scenario> {
     }
     let mut scenario = Scenario::new(finite("duration", r.duration)?, target);
     scenario.lag = finite("lag", r.lag)?;
+    scenario.lag_model = r.lag_model.map(|s| finite("lag_model", s)).transpose()?;
     for (texts, axis, name) in [(&r.push, 0, "push"), (&r.push_y, 1, "push_y")] {
         for text in texts {
             scenario

@@ -57,9 +57,21 @@
 //! tick decides on the least-squares fit of the flight arc since liftoff
 //! ([`ArcFit`]: the measurements less the motion the commanded thrust
 //! gives), not on one measurement: the apex test, the apex decision, the
-//! flight thrust and the ascent swing's start use it. Without noise and
-//! without an attitude lag it is the measurement up to rounding;
+//! flight thrust and the ascent swing's start use it; each descent tick
+//! takes the apex decision again on the fit's later samples, and the
+//! touchdown's state is predicted from the arc (the held thrust to the
+//! touchdown, then the SLIP's stance, [`flight`]) when the measurement lies
+//! within [`Controller::GATE`] of the fit's own noise deviations
+//! ([`ArcFit::noise_variance`]). Without noise, with the leg the fit
+//! assumes being the applied one, it is the measurement up to rounding;
 //! [`Estimator::None`] is the paper's controller.
+//!
+//! **Attitude lag** (none by default: [`Controller::with_attitude_lag`]).
+//! Told the attitude loop's time constant `τ`, the controller models the
+//! realised leg as the first-order response to its held commands
+//! ([`HeldThrust`]) in the fit, the touchdown and the foothold, and feeds
+//! the swing forward, `θ_c = (θ_des(t + dt) − ρ θ(t))/(1 − ρ)`, `ρ =
+//! e^{−dt/τ}`, so that the realised leg follows the swing.
 //!
 //! **Bias correction** (off by default: [`Config::bias_correction`]). On a
 //! robot that is not the SLIP each step misses the S2S prediction by a
@@ -85,6 +97,7 @@
 pub mod config;
 pub mod energy;
 pub mod estimate;
+pub mod flight;
 pub mod gains;
 pub mod interface;
 pub mod swing;
@@ -92,6 +105,7 @@ pub mod tick;
 
 pub use config::{Config, ConfigError};
 pub use estimate::{ArcFit, ArcState, Estimator};
+pub use flight::{HeldThrust, Stance};
 pub use gains::{Gains, GainsError, Lookup, LookupError};
 pub use interface::{ApexDecision, Command, Flags, Measurement, Phase, Target};
 pub use tick::{attitude, foot_direction, Controller, BIAS_WINDOW};

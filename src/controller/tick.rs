@@ -4,9 +4,26 @@
 use super::config::ConfigError;
 use super::energy::EnergyShaping;
 use super::estimate::{ArcFit, Estimator};
-use super::interface::{ApexDecision, Command, Flags, Measurement, Phase};
+use super::flight::{HeldThrust, Stance};
+use super::interface::{ApexDecision, Command, Flags, Measurement, Phase, Target};
 use super::swing::{self, LegSwing, Swing};
 use super::{Config, Gains, Lookup};
+
+/// What an apex decision was taken from, so that the descent can take it
+/// again on the fit's later samples ([`Estimator::Arc`]).
+#[derive(Clone, Copy, Debug)]
+struct Redo {
+    /// The decision tick (s).
+    t: f64,
+    /// The target then.
+    target: Target,
+    /// The angle the descent swing starts from (rad).
+    from: [f64; 2],
+    /// The per-plane state the decision updates, as before it.
+    predicted: [Option<[f64; 5]>; 2],
+    errors: [[f64; BIAS_WINDOW]; 2],
+    fallback: [Option<Lookup>; 2],
+}
 
 /// The leg to the estimated foothold.
 #[derive(Clone, Copy, Debug)]
@@ -55,6 +72,24 @@ pub struct Controller<'a> {
     /// How far before the first flight tick liftoff was placed (s), while
     /// the ascent swing is refined from the fit ([`Estimator::Arc`]).
     liftoff_back: Option<f64>,
+    /// The thrust and leg held over the last flight tick.
+    held: HeldThrust,
+    /// The attitude lag the controller models (s); 0: the commanded leg
+    /// is the leg (the paper's controller).
+    lag: f64,
+    /// The leg angles the swing asked for at the last tick (rad): the
+    /// command itself without a lag model.
+    desired: [f64; 2],
+    /// The leg angles realised at this tick, by the lag model (rad): the
+    /// last command without one.
+    realized: [f64; 2],
+    /// Time of the last flight tick's command (s).
+    t_held: f64,
+    /// The last apex decision's inputs while the descent refines it.
+    redo: Option<Redo>,
+    /// At the first contact tick ([`Estimator::Arc`]): the state the
+    /// flight fit and the SLIP's stance put the mass in at this tick.
+    contact_state: Option<([f64; 3], [f64; 3])>,
 }
 
 /// How many prediction errors the bias correction takes the median of.
@@ -83,6 +118,10 @@ fn median(xs: &[f64; BIAS_WINDOW]) -> f64 {
 }
 
 impl<'a> Controller<'a> {
+    /// The touchdown prediction's gate, in standard deviations of the
+    /// fit's own noise estimate ([`ArcFit::noise_variance`]).
+    pub const GATE: f64 = 5.0;
+
     /// A controller with constants `config` reading `gains`, standing on
     /// ground at height `z_g` (m), holding `F_min` and the neutral leg
     /// until its first valid measurement; its estimator is
@@ -126,6 +165,19 @@ impl<'a> Controller<'a> {
             estimator: Estimator::DEFAULT,
             fit: ArcFit::new(Estimator::DEFAULT_WEIGHT),
             liftoff_back: None,
+            held: HeldThrust {
+                specific: config.f_min / config.m,
+                g: config.g,
+                from: leg,
+                to: leg,
+                lag: 0.0,
+            },
+            lag: 0.0,
+            desired: leg,
+            realized: leg,
+            t_held: 0.0,
+            redo: None,
+            contact_state: None,
         })
     }
 
@@ -140,6 +192,26 @@ impl<'a> Controller<'a> {
         };
         self.fit = ArcFit::new(weight);
         self
+    }
+
+    /// The controller told the attitude loop's time constant `lag` (s; a
+    /// negative or non-finite value counts as 0, the paper's controller):
+    /// it models the realised leg as the first-order response to its own
+    /// held commands, in the flight fit's known motion and the touchdown,
+    /// and feeds the swing forward so that the realised leg follows it
+    /// (docs/model.md §8).
+    pub fn with_attitude_lag(mut self, lag: f64) -> Controller<'a> {
+        self.lag = if lag > 0.0 && lag.is_finite() {
+            lag
+        } else {
+            0.0
+        };
+        self
+    }
+
+    /// The attitude lag modelled (s).
+    pub fn attitude_lag(&self) -> f64 {
+        self.lag
     }
 
     /// The estimator.
@@ -186,6 +258,11 @@ impl<'a> Controller<'a> {
             held.flags.invalid_measurement = true;
             return held;
         }
+        self.realized = if self.lag > 0.0 {
+            self.held.leg_at(t - self.t_held)
+        } else {
+            self.last.leg
+        };
         let est = self.estimate(t, m);
         let vz = est.velocity[2];
         match (self.phase, m.contact) {
@@ -198,31 +275,44 @@ impl<'a> Controller<'a> {
             }
             (None, false) => self.start_ascent(t, vz),
             (Some(Phase::Ascent), false) => self.refine_ascent(t),
-            (Some(_), false) => {}
+            (Some(Phase::Descent), false) => self.refine_descent(),
         }
         let phase = self.phase.unwrap_or(Phase::Descent);
-        let (leg, thrust) = match phase {
-            Phase::Stance => (self.stance_leg(m), self.config.f_min),
+        let (desired, leg, thrust) = match phase {
+            Phase::Stance => {
+                let leg = self.stance_leg(m);
+                (leg, leg, self.config.f_min)
+            }
             Phase::Ascent | Phase::Descent => {
-                let leg = [self.swing[0].angle(t), self.swing[1].angle(t)];
-                (leg, self.flight_thrust(&est, leg))
+                let desired = [self.swing[0].angle(t), self.swing[1].angle(t)];
+                let leg = self.feed_forward(t, desired);
+                (desired, leg, self.flight_thrust(&est, desired))
             }
         };
         let mut hop = self.apex.map(|a| a.flags).unwrap_or_default();
-        let leg = if leg[0].is_finite() && leg[1].is_finite() {
-            leg
+        let finite = leg.iter().chain(&desired).all(|x| x.is_finite());
+        let (desired, leg) = if finite {
+            (desired, leg)
         } else {
             // Extreme (finite) measurements can overflow the estimates: fall
             // back to the neutral leg, held, and say so.
             hop.invalid_measurement = true;
             let neutral = [self.config.theta_n, 0.0];
             self.swing = [LegSwing::hold(neutral[0]), LegSwing::hold(neutral[1])];
-            neutral
+            (neutral, neutral)
         };
+        self.desired = desired;
         if phase != Phase::Stance {
             let c = self.config;
-            self.fit
-                .hold(ArcFit::thrust_accel(thrust, foot_direction(leg), c.m, c.g));
+            self.held = HeldThrust {
+                specific: thrust / c.m,
+                g: c.g,
+                from: self.realized,
+                to: leg,
+                lag: self.lag,
+            };
+            self.t_held = t;
+            self.fit.hold_thrust(self.held);
         }
         let (roll, pitch) = attitude(leg);
         self.last = Command {
@@ -244,12 +334,18 @@ impl<'a> Controller<'a> {
         if matches!(self.estimator, Estimator::None) {
             return *m;
         }
+        if m.contact && self.phase != Some(Phase::Stance) {
+            self.contact_state = self.predict_contact(t, m);
+        }
         if m.contact || self.phase == Some(Phase::Stance) {
             // Stance is not a known motion: the next arc starts afresh.
             self.fit.clear();
         }
         if m.contact {
             return *m;
+        }
+        if self.redo.is_some() && !self.fits_the_arc(t, m) {
+            self.redo = None;
         }
         match self.fit.add(t, m.position, m.velocity) {
             Some(s) => Measurement {
@@ -269,9 +365,13 @@ impl<'a> Controller<'a> {
     /// the tick the ground is taken to be unchanged, otherwise (a step)
     /// `τ = dt/2`. The foot is then `p − v τ + l0 n`.
     fn touchdown(&mut self, m: &Measurement) {
-        let n = foot_direction(self.last.leg);
-        let [_, _, z] = m.position;
-        let vz = m.velocity[2];
+        let n = foot_direction(self.realized);
+        let (position, velocity) = self
+            .contact_state
+            .take()
+            .unwrap_or((m.position, m.velocity));
+        let [_, _, z] = position;
+        let vz = velocity[2];
         let flat = (z + self.config.l0 * n[2] - self.z_g) / vz;
         let tau = if vz < 0.0 && flat >= 0.0 && flat <= self.dt {
             flat
@@ -281,14 +381,84 @@ impl<'a> Controller<'a> {
         for ((foot, (&p, &v)), &n) in self
             .foot
             .iter_mut()
-            .zip(m.position.iter().zip(&m.velocity))
+            .zip(position.iter().zip(&velocity))
             .zip(&n)
         {
             *foot = p - v * tau + self.config.l0 * n;
         }
         self.z_g = self.foot[2];
         self.stance_force = f64::NAN;
+        self.redo = None;
         self.phase = Some(Phase::Stance);
+    }
+
+    /// With [`Estimator::Arc`], at the first contact tick `t` (s): the
+    /// state the mass is in now by the flight fit and the model — the
+    /// fitted state at the last flight tick, carried by the held thrust to
+    /// where the rest-length foot met the last foothold's level, then by
+    /// the SLIP's stance (docs/model.md §3) on that foot to `t`. `None`
+    /// (the measurement is used) without a fit or when the foot did not
+    /// meet that level within the tick (the ground changed).
+    fn predict_contact(&self, t: f64, m: &Measurement) -> Option<([f64; 3], [f64; 3])> {
+        let (t_f, s) = self.fit.latest()?;
+        let var = self.fit.noise_variance()?;
+        let span = t - t_f;
+        let c = &self.config;
+        let sigma = self
+            .held
+            .touchdown(s.position, s.velocity, span, c.l0, self.z_g)?;
+        let (p, v) = self.held.propagate(s.position, s.velocity, sigma);
+        let n = foot_direction(self.held.leg_at(sigma));
+        // The foot where the leg's line meets the level (the plant's rule).
+        let depth = p[2] - self.z_g;
+        let l = if n[2] < 0.0 {
+            (depth / -n[2]).min(c.l0)
+        } else {
+            c.l0
+        };
+        let stance = Stance {
+            m: c.m,
+            g: c.g,
+            k: c.k,
+            d: c.d,
+            l0: c.l0,
+            thrust: self.last.thrust,
+            foot: [p[0] + l * n[0], p[1] + l * n[1], self.z_g],
+        };
+        let out = stance.propagate(p, v, span - sigma);
+        // The gate: a measurement more than GATE fitted standard deviations
+        // from the prediction (in any component: position, or velocity
+        // scaled by sqrt(w) = σ_p/σ_v) says the flight was not the known
+        // motion (a push) — the measurement is used.
+        let finite = out.0.iter().chain(&out.1).all(|x| x.is_finite());
+        (finite && self.within_gate(out, m, var)).then_some(out)
+    }
+
+    /// Whether the flight measurement `m` at `t` (s) is within the gate of
+    /// the fit's prediction (the latest fitted state carried on by the held
+    /// thrust); true when the fit cannot tell (too few samples, a
+    /// non-finite sample).
+    fn fits_the_arc(&self, t: f64, m: &Measurement) -> bool {
+        let (Some((t_f, s)), Some(var)) = (self.fit.latest(), self.fit.noise_variance()) else {
+            return true;
+        };
+        let finite = m.position.iter().chain(&m.velocity).all(|x| x.is_finite());
+        let predicted = self.held.propagate(s.position, s.velocity, t - t_f);
+        !finite || self.within_gate(predicted, m, var)
+    }
+
+    /// Whether `m` is within [`Controller::GATE`] standard deviations of the
+    /// predicted state `(p, v)` in every component, the position noise's
+    /// variance being `var` (m²) and the velocity's `var/w`.
+    fn within_gate(&self, (p, v): ([f64; 3], [f64; 3]), m: &Measurement, var: f64) -> bool {
+        let w = self.fit.weight();
+        let bound = Self::GATE * Self::GATE * var;
+        let off = p.iter().zip(&m.position).map(|(a, b)| (a - b) * (a - b));
+        let off_v = v
+            .iter()
+            .zip(&m.velocity)
+            .map(|(a, b)| w * (a - b) * (a - b));
+        off.chain(off_v).all(|e| e <= bound)
     }
 
     /// First flight tick after stance: the ascent swing of docs/model.md §3 from
@@ -317,7 +487,18 @@ impl<'a> Controller<'a> {
         for (p, &v) in p_lo.iter_mut().zip(&m.velocity) {
             *p -= v * back;
         }
-        self.ascent_swing(t, back, p_lo, m.velocity);
+        let theta_lo = self.ascent_swing(t, back, p_lo, m.velocity);
+        if self.lag > 0.0 {
+            // The leg left the ground at θ_lo and has since followed the
+            // last stance command.
+            let since = HeldThrust {
+                from: theta_lo,
+                to: self.last.leg,
+                lag: self.lag,
+                ..self.held
+            };
+            self.realized = since.leg_at(back);
+        }
         self.liftoff_back = match self.estimator {
             Estimator::Arc { .. } => Some(back),
             Estimator::None => None,
@@ -328,10 +509,10 @@ impl<'a> Controller<'a> {
     /// The ascent swing from the leg angle at the estimated liftoff, `back`
     /// (s) before the first flight tick `t1` (s), where the mass was at
     /// `p_lo` (m) moving at `v` (m/s, at `t1`).
-    fn ascent_swing(&mut self, t1: f64, back: f64, p_lo: [f64; 3], v: [f64; 3]) {
+    fn ascent_swing(&mut self, t1: f64, back: f64, p_lo: [f64; 3], v: [f64; 3]) -> [f64; 2] {
         let theta_lo = self
             .leg_geometry(p_lo, v)
-            .map_or(self.last.leg, |g| g.angles);
+            .map_or(self.desired, |g| g.angles);
         let zd_lo = v[2] + self.g_e * back;
         let duration = self.config.c_up * zd_lo / self.g_e;
         self.start_swing(
@@ -341,6 +522,7 @@ impl<'a> Controller<'a> {
             duration,
             theta_lo,
         );
+        theta_lo
     }
 
     /// An ascent tick with [`Estimator::Arc`]: the ascent swing again, from
@@ -362,11 +544,11 @@ impl<'a> Controller<'a> {
     /// A start in rising flight.
     fn start_ascent(&mut self, t: f64, vz: f64) {
         self.start_swing(
-            self.last.leg,
+            self.desired,
             [self.config.theta_n, 0.0],
             t,
             self.config.c_up * vz / self.g_e,
-            self.last.leg,
+            self.desired,
         );
         self.phase = Some(Phase::Ascent);
     }
@@ -399,6 +581,52 @@ impl<'a> Controller<'a> {
     /// The apex tick: look up the gains, decide the touchdown command,
     /// start the descent swing.
     fn decide_at_apex(&mut self, t: f64, m: &Measurement) {
+        self.redo = match self.estimator {
+            Estimator::Arc { .. } => {
+                self.fit.mark();
+                Some(Redo {
+                    t,
+                    target: m.target,
+                    from: self.desired,
+                    predicted: self.predicted,
+                    errors: self.errors,
+                    fallback: self.fallback,
+                })
+            }
+            Estimator::None => None,
+        };
+        self.decide(t, m, self.desired);
+    }
+
+    /// A descent tick with [`Estimator::Arc`]: the apex decision again,
+    /// on the state at the decision tick as the fit, with the descent's
+    /// samples too, now has it (without noise the same decision up to
+    /// rounding); its estimated apex time is kept. Stops for the hop once a
+    /// sample leaves the fit's gate (a disturbance the fit does not know).
+    fn refine_descent(&mut self) {
+        let (Some(redo), Some(s), Some(first)) =
+            (self.redo, self.fit.at_mark(), self.apex.map(|a| a.t))
+        else {
+            return;
+        };
+        self.predicted = redo.predicted;
+        self.errors = redo.errors;
+        self.fallback = redo.fallback;
+        let m = Measurement {
+            position: s.position,
+            velocity: s.velocity,
+            contact: false,
+            target: redo.target,
+        };
+        self.decide(redo.t, &m, redo.from);
+        if let Some(a) = self.apex.as_mut() {
+            a.t = first;
+        }
+    }
+
+    /// The apex decision at tick `t` (s) on the state `m`, the descent
+    /// swing from `from` (rad).
+    fn decide(&mut self, t: f64, m: &Measurement, from: [f64; 2]) {
         let [x_dot, y_dot, vz] = m.velocity;
         let target = m.target;
         let tau = (-vz / self.g_e).clamp(0.0, self.dt);
@@ -481,7 +709,7 @@ impl<'a> Controller<'a> {
         let drop = 2.0 * (z_apex - z_td) / self.g_e;
         let t_down = self.config.c_down * libm::sqrt(drop.max(0.0));
         // The canonical SLIP (`hold`) holds the touchdown angle all descent.
-        self.start_swing(self.last.leg, u, t - tau, t_down, u);
+        self.start_swing(from, u, t - tau, t_down, u);
         self.apex = Some(ApexDecision {
             t: t - tau,
             z: z_apex,
@@ -533,6 +761,32 @@ impl<'a> Controller<'a> {
                 self.last.leg
             }
         }
+    }
+
+    /// The command that makes the modelled leg reach the swing's angle
+    /// at the next tick: from `θ(t+dt) = θc + (θ(t) − θc) ρ`, `ρ =
+    /// e^{−dt/τ}`, `θc = (θ_des(t + dt) − ρ θ(t))/(1 − ρ)`, within
+    /// `±π/4`; `desired` itself without a lag model.
+    fn feed_forward(&self, t: f64, desired: [f64; 2]) -> [f64; 2] {
+        if self.lag <= 0.0 {
+            return desired;
+        }
+        let rho = libm::exp(-self.dt / self.lag);
+        let next = [
+            self.swing[0].angle(t + self.dt),
+            self.swing[1].angle(t + self.dt),
+        ];
+        let limit = core::f64::consts::FRAC_PI_4;
+        let mut out = desired;
+        for ((c, &goal), &now) in out.iter_mut().zip(&next).zip(&self.realized) {
+            let cmd = (goal - rho * now) / (1.0 - rho);
+            *c = if cmd.is_finite() {
+                cmd.clamp(-limit, limit)
+            } else {
+                goal
+            };
+        }
+        out
     }
 
     /// The CLF-QP thrust (N) with `F_ref = F_pre`, the thrust along the

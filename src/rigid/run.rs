@@ -33,6 +33,8 @@ pub fn run(
     let mut plant = RigidPlant::new(rigid, &start, Drive::Attitude, scenario.ground.clone());
     plant.set_lag(scenario.lag);
     let z_g = scenario.ground.level(0.0);
-    let ctl = Controller::new(config, gains, z_g)?.with_estimator(scenario.estimator);
+    let ctl = Controller::new(config, gains, z_g)?
+        .with_estimator(scenario.estimator)
+        .with_attitude_lag(scenario.lag_model.unwrap_or(0.0));
     sim::run_plant(plant, ctl, scenario)
 }

@@ -32,7 +32,9 @@ pub fn run(
         scenario.ground.clone(),
     );
     let z_g = scenario.ground.level(0.0);
-    let ctl = Controller::new(config, gains, z_g)?.with_estimator(scenario.estimator);
+    let ctl = Controller::new(config, gains, z_g)?
+        .with_estimator(scenario.estimator)
+        .with_attitude_lag(scenario.modelled_lag());
     Ok(run_with(plant, ctl, scenario))
 }
 
@@ -161,6 +163,10 @@ fn run_with<P: Plant>(mut plant: P, mut ctl: Controller<'_>, scenario: &Scenario
                 out.flags.table_clamped += a.flags.table_clamped as usize;
                 out.flags.table_failed += a.flags.table_failed as usize;
                 out.flags.saturated += a.flags.saturated as usize;
+            } else if let Some(last) = out.decisions.last_mut() {
+                // The descent refined the decision (the flight-arc
+                // estimator): keep the one the touchdown was made with.
+                *last = Decision::from_apex(a);
             }
         }
         if scenario.record {

@@ -159,6 +159,14 @@ pub struct Scenario {
     pub ground: Ground,
     /// Attitude (leg-angle) lag time constant (s); 0 for none.
     pub lag: f64,
+    /// The attitude lag the controller is told and models (s;
+    /// [`Controller::with_attitude_lag`](crate::controller::Controller::with_attitude_lag)):
+    /// `None` is the plant's [`Scenario::lag`] on the SLIP plant with the
+    /// flight-arc estimator, and 0 (no model) with
+    /// [`Estimator::None`](controller::Estimator::None) (the paper's
+    /// controller) and on the rigid plant, whose leg follows its attitude
+    /// loop ([`Scenario::modelled_lag`]).
+    pub lag_model: Option<f64>,
     /// Sensor noise.
     pub noise: Noise,
     /// The controller's estimator of the apex state
@@ -182,10 +190,21 @@ impl Scenario {
             pushes: Vec::new(),
             ground: Ground::flat(),
             lag: 0.0,
+            lag_model: None,
             noise: Noise::default(),
             estimator: controller::Estimator::DEFAULT,
             record: false,
         }
+    }
+
+    /// The attitude lag the controller models (s) on the SLIP plant:
+    /// [`Scenario::lag_model`], by default the plant's lag with the
+    /// flight-arc estimator and 0 with `none`.
+    pub fn modelled_lag(&self) -> f64 {
+        self.lag_model.unwrap_or(match self.estimator {
+            controller::Estimator::None => 0.0,
+            controller::Estimator::Arc { .. } => self.lag,
+        })
     }
 
     /// Checks the values (the ground is checked when built).
@@ -237,6 +256,11 @@ impl Scenario {
         }
         if !(self.lag.is_finite() && self.lag >= 0.0) {
             return bad(ScenarioField::Lag, format!("{:?} s must be ≥ 0", self.lag));
+        }
+        if let Some(model) = self.lag_model {
+            if !(model.is_finite() && model >= 0.0) {
+                return bad(ScenarioField::LagModel, format!("{model:?} s must be ≥ 0"));
+            }
         }
         let n = self.noise;
         if !(n.position.is_finite()
@@ -296,6 +320,8 @@ pub enum ScenarioField {
     Retarget,
     /// The attitude lag.
     Lag,
+    /// The attitude lag the controller models.
+    LagModel,
     /// The sensor noise.
     Noise,
     /// A step in the ground.
@@ -318,6 +344,7 @@ impl ScenarioField {
             ScenarioField::Push => "push",
             ScenarioField::Retarget => "retarget",
             ScenarioField::Lag => "lag",
+            ScenarioField::LagModel => "lag model",
             ScenarioField::Noise => "noise",
             ScenarioField::Step => "ground step",
             ScenarioField::Dimension => "dimension",

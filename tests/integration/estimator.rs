@@ -1,13 +1,17 @@
 //! The controller's flight-arc estimator (issue #15, item 5): against an
-//! analytic ballistic arc with known noise, NaN samples, and in closed loop
-//! (the issue's checks, and `none` reproducing the direct measurement's
-//! published figures).
+//! analytic ballistic arc with known noise, NaN samples, a finely
+//! integrated arc of a lagged leg, and in closed loop (the issue's checks,
+//! and `none` reproducing the direct measurement's published figures).
 
-use slipsearch::controller::{ArcFit, Estimator};
+use slipsearch::controller::{ArcFit, Estimator, HeldThrust};
 use slipsearch::params::Params;
 use slipsearch::sim::{self, estimate_errors, Noise, Scenario, SimResult};
 
 use crate::fixtures::{shipped_table, step_up, PUSH, TARGET};
+
+/// The bound the issue's tracking figure (true apex `vx` − target, RMS) is
+/// asserted at, seeds 1–3 (m/s; measured 0.011–0.016).
+const TRACKING: f64 = 0.02;
 
 /// A run of `scenario` on the pogox SLIP with the shipped table.
 fn run(scenario: &Scenario) -> SimResult {
@@ -166,6 +170,96 @@ fn velocity_variance_is_the_least_squares_theory() {
     }
 }
 
+/// The leg lagging its command (`θ' = (θc − θ)/τ`, τ = 20 ms), the
+/// command and the thrust changing every tick: the truth integrated as one
+/// ODE by RK4 with 2000 steps a tick (independent of [`HeldThrust`]'s
+/// closed form and quadrature). A fit told the held thrusts
+/// ([`ArcFit::hold_thrust`]) returns the exact state at its latest sample
+/// and at a marked one (to 1e-10); told only the commanded legs
+/// ([`ArcFit::hold`], the lag ignored) it is off by millimetres per second.
+#[test]
+fn exact_on_a_lagged_arc() {
+    let (m, g, lag, dt, n) = (2.5, 9.81, 0.02, 0.005, 90);
+    let command = |k: usize| {
+        let s = k as f64 / n as f64;
+        ([0.25 * (1.0 - 2.0 * s), 0.05 * s], 14.0 + 6.0 * s)
+    };
+    let ode = |y: &[f64; 8], cmd: [f64; 2], thrust: f64| -> [f64; 8] {
+        let n = slipsearch::controller::foot_direction([y[0], y[1]]);
+        let a = thrust / m;
+        [
+            (cmd[0] - y[0]) / lag,
+            (cmd[1] - y[1]) / lag,
+            y[5],
+            y[6],
+            y[7],
+            -a * n[0],
+            -a * n[1],
+            -a * n[2] - g,
+        ]
+    };
+    // θx, θy, p, v.
+    let mut y = [0.1, 0.0, 0.0, 0.0, 0.5, 0.6, 0.0, 2.0];
+    let mut exact = Vec::new();
+    let mut fit = ArcFit::new(0.01);
+    let mut unlagged = ArcFit::new(0.01);
+    let mut marked = None;
+    for k in 0..n {
+        let (p, v) = ([y[2], y[3], y[4]], [y[5], y[6], y[7]]);
+        exact.push((p, v));
+        fit.add(k as f64 * dt, p, v);
+        unlagged.add(k as f64 * dt, p, v);
+        if k == 40 {
+            fit.mark();
+            marked = Some((p, v));
+        }
+        let (cmd, thrust) = command(k);
+        fit.hold_thrust(HeldThrust {
+            specific: thrust / m,
+            g,
+            from: [y[0], y[1]],
+            to: cmd,
+            lag,
+        });
+        unlagged.hold(ArcFit::thrust_accel(
+            thrust,
+            slipsearch::controller::foot_direction(cmd),
+            m,
+            g,
+        ));
+        let steps = 2000;
+        let h = dt / steps as f64;
+        for _ in 0..steps {
+            let add = |y: &[f64; 8], k: &[f64; 8], c: f64| {
+                let mut o = *y;
+                for (o, k) in o.iter_mut().zip(k) {
+                    *o += c * k;
+                }
+                o
+            };
+            let k1 = ode(&y, cmd, thrust);
+            let k2 = ode(&add(&y, &k1, 0.5 * h), cmd, thrust);
+            let k3 = ode(&add(&y, &k2, 0.5 * h), cmd, thrust);
+            let k4 = ode(&add(&y, &k3, h), cmd, thrust);
+            for i in 0..8 {
+                y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+    }
+    let (p, v) = *exact.last().unwrap();
+    let (_, est) = fit.latest().unwrap();
+    let (mp, mv) = marked.unwrap();
+    let at = fit.at_mark().unwrap();
+    for i in 0..3 {
+        assert!((est.position[i] - p[i]).abs() < 1e-10, "{est:?} {p:?}");
+        assert!((est.velocity[i] - v[i]).abs() < 1e-10, "{est:?} {v:?}");
+        assert!((at.position[i] - mp[i]).abs() < 1e-10, "{at:?} {mp:?}");
+        assert!((at.velocity[i] - mv[i]).abs() < 1e-10, "{at:?} {mv:?}");
+    }
+    let (_, off) = unlagged.latest().unwrap();
+    assert!((off.velocity[0] - v[0]).abs() > 1e-3, "{off:?} {v:?}");
+}
+
 /// A NaN sample is skipped: the estimate is the fit of the other samples
 /// (the known motion still advanced over the skipped ticks), and the fit
 /// goes on.
@@ -218,16 +312,15 @@ fn nan_samples_are_skipped() {
     );
 }
 
-/// With 5 mm / 5 cm/s noise and a 20 ms lag, the apex velocity the
-/// controller decides on is within 0.03 m/s RMS (and max) of the true
-/// apex's over 60 s (seeds 1–3); the direct measurement's error is over
-/// ten times larger, and the apexes' RMS distance from the target at
-/// least halves. (The issue's own figure, that RMS distance of the true
-/// apexes from the target ≤ 0.03 m/s, is not reached: 0.028–0.040, of
-/// which the 20 ms lag alone leaves +0.021 without noise; README,
-/// "Closed-loop simulation".)
+/// With 5 mm / 5 cm/s noise and a 20 ms lag (modelled by the controller,
+/// the default), the apex velocity the controller decides on is within
+/// 0.005 m/s RMS (and 0.01 max) of the true apex's over 60 s (seeds 1–3),
+/// and — the issue's figure — the true apexes are within TRACKING m/s RMS
+/// of the target (measured: README, "The apex-state estimator"); the
+/// direct measurement's errors are over ten (decided) and five (tracking)
+/// times larger.
 #[test]
-fn the_decided_velocity_is_within_3_cm_per_s_of_the_true_apex() {
+fn the_true_apex_velocity_tracks_the_target_within_the_issue_bound() {
     for seed in 1..=3 {
         let arc = run(&noisy(seed, Estimator::arc_for_noise(0.005, 0.05)));
         let none = run(&noisy(seed, Estimator::None));
@@ -236,11 +329,15 @@ fn the_decided_velocity_is_within_3_cm_per_s_of_the_true_apex() {
             estimate_errors(&none, &noisy(seed, Estimator::None)),
         );
         assert!(ea.count > 30, "{ea:?}");
-        assert!(ea.vx.rms <= 0.03 && ea.vx.max < 0.03, "seed {seed}: {ea:?}");
+        assert!(
+            ea.vx.rms <= 0.005 && ea.vx.max < 0.01,
+            "seed {seed}: {ea:?}"
+        );
+        assert!(ea.tracking_vx.rms <= TRACKING, "seed {seed}: {ea:?}");
         assert!(ea.vx.rms * 10.0 < en.vx.rms, "seed {seed}: {ea:?} {en:?}");
         assert!(ea.z.rms * 4.0 < en.z.rms, "seed {seed}: {ea:?} {en:?}");
         assert!(
-            ea.tracking_vx.rms * 2.0 < en.tracking_vx.rms,
+            ea.tracking_vx.rms * 5.0 < en.tracking_vx.rms,
             "seed {seed}: {ea:?} {en:?}"
         );
     }
@@ -267,10 +364,16 @@ fn none_reproduces_the_direct_measurement() {
     }
 }
 
-/// Without noise (and without a lag, which the estimator does not model:
-/// there the commanded leg angle is not the applied one, and the decisions
-/// move by up to 4e-3 m/s) the estimator changes no apex (true or decided)
-/// by more than 1e-6 m/s or 1e-6 m: steady, with a push, on a step.
+/// Without noise the estimator changes no apex (true or decided) by more
+/// than 1e-6 m/s or 1e-6 m — steady, with a push, on a step — against
+/// `none` with the same lag model: without a lag, and with a 20 ms lag
+/// that both model (measured up to 4.9e-7 m/s steady and with the push).
+/// On the step with the lag the bound is 1e-4 m/s (measured 3.2e-5): the
+/// modelled leg starts each flight at the liftoff angle to the estimated
+/// foothold, which after the step's touchdown (placed half a tick back)
+/// is off by millimetres, and the fit subtracts that leg's motion.
+/// Without the lag model (the paper's controller, the commanded leg taken
+/// for the applied one) the apexes move by up to 1.9e-2 m/s.
 #[test]
 fn without_noise_the_estimator_changes_nothing() {
     let steady = Scenario::new(20.0, TARGET);
@@ -278,24 +381,72 @@ fn without_noise_the_estimator_changes_nothing() {
     push.pushes.push(PUSH);
     let mut step = steady.clone();
     step.ground = step_up();
-    for (name, sc) in [("steady", steady), ("push", push), ("step", step)] {
-        let mut none = sc.clone();
-        none.estimator = Estimator::None;
-        let (a, b) = (run(&sc), run(&none));
-        assert_eq!(a.apexes.len(), b.apexes.len(), "{name}");
-        for (x, y) in a.apexes.iter().zip(&b.apexes) {
-            assert!(
-                (x.vx - y.vx).abs() < 1e-6 && (x.z - y.z).abs() < 1e-6,
-                "{name}: {x:?} {y:?}"
-            );
-        }
-        for (x, y) in a.decisions.iter().zip(&b.decisions) {
-            assert!(
-                (x.velocity[0] - y.velocity[0]).abs() < 1e-6 && (x.z - y.z).abs() < 1e-6,
-                "{name}: {x:?} {y:?}"
-            );
+    for lag in [0.0, 0.02] {
+        for (name, sc) in [("steady", &steady), ("push", &push), ("step", &step)] {
+            let mut sc = sc.clone();
+            sc.lag = lag;
+            sc.lag_model = Some(lag);
+            let bound = if lag > 0.0 && name == "step" {
+                1e-4
+            } else {
+                1e-6
+            };
+            let mut none = sc.clone();
+            none.estimator = Estimator::None;
+            let (a, b) = (run(&sc), run(&none));
+            assert_eq!(a.apexes.len(), b.apexes.len(), "{name} {lag}");
+            for (x, y) in a.apexes.iter().zip(&b.apexes) {
+                assert!(
+                    (x.vx - y.vx).abs() < bound && (x.z - y.z).abs() < 1e-6,
+                    "{name} {lag}: {x:?} {y:?}"
+                );
+            }
+            for (x, y) in a.decisions.iter().zip(&b.decisions) {
+                assert!(
+                    (x.velocity[0] - y.velocity[0]).abs() < bound && (x.z - y.z).abs() < 1e-6,
+                    "{name} {lag}: {x:?} {y:?}"
+                );
+            }
         }
     }
+    // Without the lag model the fit takes the commanded leg for the
+    // applied one.
+    let mut unmodelled = steady.clone();
+    unmodelled.lag = 0.02;
+    unmodelled.lag_model = Some(0.0);
+    let mut none = unmodelled.clone();
+    none.estimator = Estimator::None;
+    let (a, b) = (run(&unmodelled), run(&none));
+    let worst = a
+        .apexes
+        .iter()
+        .zip(&b.apexes)
+        .map(|(x, y)| (x.vx - y.vx).abs())
+        .fold(0.0, f64::max);
+    assert!(worst > 1e-3, "{worst}");
+}
+
+/// The lag model's default (docs/model.md §8): the plant's lag with the
+/// flight-arc estimator, none with `none` (the paper's controller), an
+/// explicit `lag_model` either way; and without noise the modelled lag's
+/// feed-forward takes out the lag's steady offset (+0.021 m/s unmodelled):
+/// 60 s at 20 ms, the true apexes within 1e-3 m/s RMS of the target.
+#[test]
+fn the_lag_model_defaults_to_the_plants_lag() {
+    let mut sc = Scenario::new(60.0, TARGET);
+    sc.lag = 0.02;
+    assert_eq!(sc.modelled_lag(), 0.02);
+    let mut none = sc.clone();
+    none.estimator = Estimator::None;
+    assert_eq!(none.modelled_lag(), 0.0);
+    none.lag_model = Some(0.01);
+    assert_eq!(none.modelled_lag(), 0.01);
+    let modelled = estimate_errors(&run(&sc), &sc).tracking_vx;
+    let mut off = sc.clone();
+    off.lag_model = Some(0.0);
+    let unmodelled = estimate_errors(&run(&off), &off).tracking_vx;
+    assert!(modelled.rms < 1e-3, "{modelled:?}");
+    assert!(unmodelled.rms > 0.015, "{unmodelled:?}");
 }
 
 /// In the controller, NaN measurements in flight are skipped without

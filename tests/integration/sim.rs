@@ -160,8 +160,8 @@ fn a_diagonal_target_is_tracked_in_3d() {
 /// Sixty seconds with a 20 ms lag and noise, for each of six noise seeds:
 /// no fall, and the apex velocity averaged over the six runs within 0.05
 /// m/s of the target. (One run's mean is one draw: over seeds 1–6 the runs'
-/// means spread over 0.44–0.49 m/s with `--estimator none`, 0.508–0.522
-/// with the default estimator, and a change of the gains in their seventh
+/// means spread over 0.44–0.49 m/s with `--estimator none`, 0.492–0.498
+/// with the default estimator and its lag model, and a change of the gains in their seventh
 /// digit moved a single run's by 0.02, so one seed alone sat on the bound.)
 #[test]
 fn sixty_seconds_with_lag_and_noise_without_falling() {

@@ -67,6 +67,7 @@ fn scenario_option(field: ScenarioField) -> &'static str {
         ScenarioField::Push => "--push",
         ScenarioField::Retarget => "--retarget",
         ScenarioField::Lag => "--lag",
+        ScenarioField::LagModel => "--lag-model",
         ScenarioField::Noise => "--noise",
         ScenarioField::Step => "--step",
         ScenarioField::Dimension => "--dim",

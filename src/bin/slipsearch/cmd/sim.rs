@@ -103,6 +103,12 @@ pub(crate) struct SimArgs {
     /// rigid plant.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     lag: f64,
+    /// The attitude lag the controller is told (s) and models: the realised
+    /// leg as the first-order response to its held commands, fed forward
+    /// [default: --lag on the SLIP plant, 0 on the rigid one]; 0 is the
+    /// paper's controller.
+    #[arg(long = "lag-model", value_name = "S", allow_hyphen_values = true)]
+    lag_model: Option<f64>,
     /// Sensor noise: position sigma (m) [,velocity sigma (m/s), default 10× the
     /// position sigma per second], e.g. 0.005 or 0.005,0.05.
     #[arg(long, value_name = "POS[,VEL]", allow_hyphen_values = true)]
@@ -196,6 +202,7 @@ pub(crate) fn run(args: SimArgs) -> Result<ExitCode, Failure> {
         scenario.start_velocity[0] = finite("vx0", vx0)?;
     }
     scenario.lag = finite("lag", args.lag)?;
+    scenario.lag_model = args.lag_model.map(|s| finite("lag-model", s)).transpose()?;
     for text in &args.push {
         scenario
             .pushes
