@@ -909,6 +909,7 @@ fn sim_bad_input_is_refused() {
         &["--height", "highest ground"],
     );
     bad_input(&with(&["--lag", "-1"]), &["--lag"]);
+    bad_input(&with(&["--lag-model", "-0.02"]), &["--lag-model"]);
     bad_input(&with(&["--noise", "-0.1"]), &["--noise"]);
     bad_input(&with(&["--rate", "0"]), &["rate_hz"]);
     bad_input(&with(&["--u-max", "2"]), &["u_max"]);

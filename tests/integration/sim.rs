@@ -397,6 +397,13 @@ fn bad_scenarios_are_refused() {
         ),
         (
             Scenario {
+                lag_model: Some(f64::NAN),
+                ..Scenario::new(1.0, TARGET)
+            },
+            ScenarioField::LagModel,
+        ),
+        (
+            Scenario {
                 pushes: vec![Push {
                     force: [1.0, 0.0],
                     start: 1.0,
