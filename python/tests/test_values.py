@@ -5,6 +5,7 @@ files (every digit)."""
 import csv
 import json
 import math
+import pathlib
 
 import numpy as np
 import pytest
@@ -203,6 +204,23 @@ def test_sim_with_a_table_and_a_step_equals_the_cli(cli, cli_table):
     mine.pop("trajectory")
     assert mine == theirs
     assert mine["gains"] == str(path) and mine["gains_plant"] == "slip"
+
+
+def test_sim_lag_model_equals_the_cli(cli):
+    """`lag_model` is `--lag-model`; by default the controller models the
+    plant's lag, and without noise tracks the target closer than without
+    the model (which leaves the lag's steady offset)."""
+    path = pathlib.Path(__file__).resolve().parents[2] / "data" / "gains_pogox.csv"
+    runs = {}
+    for model in (None, 0.0):
+        flags = [] if model is None else ["--lag-model", model]
+        theirs = json.loads(cli("sim", "--height", 1.1, "--vel", 0.5, "--table", path,
+                                "--lag", 0.02, "--duration", 6, "--json", *flags).stdout)
+        mine = slipsearch.sim(1.1, 0.5, table=str(path), lag=0.02, lag_model=model, duration=6)
+        mine.pop("trajectory")
+        assert mine == theirs
+        runs[model] = mine["estimate_errors"]["tracking_vx"]["rms"]
+    assert runs[None] < 0.005 < runs[0.0]
 
 
 def test_continue_branch_equals_the_cli_json(cli_json):

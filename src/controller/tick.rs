@@ -360,10 +360,13 @@ impl<'a> Controller<'a> {
     /// First contact tick: estimate the foothold, enter stance.
     ///
     /// The foot touched down `τ` before this tick, where the rest-length
-    /// leg at the commanded angle met the ground. On the last foothold's
-    /// level that is `τ = (z + l0 n_z − z_g)/zd`; when that lies within
-    /// the tick the ground is taken to be unchanged, otherwise (a step)
-    /// `τ = dt/2`. The foot is then `p − v τ + l0 n`.
+    /// leg at the realised angle (the commanded one without a lag model)
+    /// met the ground. On the last foothold's level that is `τ = (z + l0
+    /// n_z − z_g)/zd`; when that lies within the tick the ground is taken
+    /// to be unchanged, otherwise (a step) `τ = dt/2`. The foot is then `p
+    /// − v τ + l0 n`, `(p, v)` the state predicted from the flight arc
+    /// ([`Controller::predict_contact`], [`Estimator::Arc`]) when it passed
+    /// the gate, else the measurement.
     fn touchdown(&mut self, m: &Measurement) {
         let n = foot_direction(self.realized);
         let (position, velocity) = self
