@@ -6,7 +6,7 @@
 //! ```
 //!
 //! with `q` the exponent of the pair's error estimate (5 for DOPRI5, 8 for
-//! DOP853). After a rejection the next step may not grow.
+//! DOP853) and `safe` 0.9 unless the pair says otherwise. After a rejection the next step may not grow.
 
 /// The constants of the PI controller of one pair.
 #[derive(Clone, Copy, Debug)]
@@ -15,6 +15,7 @@ pub(crate) struct ControlSettings {
     beta: f64,
     fac_min: f64,
     fac_max: f64,
+    safe: f64,
 }
 
 impl ControlSettings {
@@ -25,7 +26,13 @@ impl ControlSettings {
             beta,
             fac_min,
             fac_max,
+            safe: 0.9,
         }
+    }
+
+    /// The same with safety factor `safe` instead of Hairer's 0.9.
+    pub(crate) const fn with_safety(self, safe: f64) -> ControlSettings {
+        ControlSettings { safe, ..self }
     }
 }
 
@@ -43,12 +50,12 @@ pub(crate) struct PiControl {
 }
 
 impl PiControl {
-    /// A controller with the given settings and safety factor 0.9.
+    /// A controller with the given settings.
     pub(crate) fn new(s: ControlSettings) -> PiControl {
         PiControl {
             alpha: s.alpha,
             beta: s.beta,
-            safe: 0.9,
+            safe: s.safe,
             fac_min: s.fac_min,
             fac_max: s.fac_max,
             ln_err_old: 1e-4f64.ln(),

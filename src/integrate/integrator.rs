@@ -225,7 +225,7 @@ impl Integrator {
                 t_end: t1,
                 y_end: &y1,
             };
-            let event = self.locate_events(sys, &step, &mut g_prev, observer);
+            let event = self.locate_events(sys, &y, &step, &mut g_prev, observer);
             if let Some((index, te, ye)) = event {
                 // The observer sees the step up to the event only.
                 observer.step(&Step {
@@ -335,6 +335,7 @@ impl Integrator {
     fn locate_events<const N: usize, S, O>(
         &mut self,
         sys: &S,
+        y0: &State<N>,
         step: &Step<'_, N>,
         g_prev: &mut [f64; MAX_EVENTS],
         observer: &mut O,
@@ -352,9 +353,16 @@ impl Integrator {
         let mut g_end = [0.0; MAX_EVENTS];
         sys.guards(t1, step.y_full, &mut g_end);
         self.stats.guard_evals += 1;
+        // The state-dependent bounds over the whole step, once.
+        let mut over = [f64::INFINITY; MAX_EVENTS];
+        if self.opts.hidden_crossings {
+            for (i, k) in over.iter_mut().enumerate().take(n_ev) {
+                *k = sys.curvature_over(i, t0, y0, t1, step.y_full);
+            }
+        }
         let may_hide = |i: usize, ta: f64, tb: f64, ga: f64, gb: f64| {
             self.opts.hidden_crossings
-                && specs[i].may_hide(sys.curvature(i, ta, tb), ga, gb, tb - ta)
+                && specs[i].may_hide(sys.curvature(i, ta, tb).min(over[i]), ga, gb, tb - ta)
         };
         // The common case: no sign change and no room for a hidden one.
         if (0..n_ev).all(|i| {

@@ -35,8 +35,8 @@ impl Method {
     pub const fn default_tolerances(self) -> (f64, f64) {
         match self {
             Method::Dp5 => (1e-10, 1e-12),
-            Method::Dop853 => (3e-9, 1e-12),
-            Method::Vern65 => (2e-9, 1e-12),
+            Method::Dop853 => (2e-9, 1e-12),
+            Method::Vern65 => (5e-9, 1e-12),
         }
     }
 

@@ -34,6 +34,21 @@ pub trait System<const N: usize> {
     fn curvature(&self, index: usize, _ta: f64, _tb: f64) -> f64 {
         self.events()[index].curvature
     }
+
+    /// A bound on `|g''|` of guard `index` over a whole accepted step from
+    /// `(t0, y0)` to `(t1, y1)`, for a guard whose curvature depends on the
+    /// state; the search uses the smaller of this and
+    /// [`System::curvature`]. By default `∞` (no further bound).
+    fn curvature_over(
+        &self,
+        _index: usize,
+        _t0: f64,
+        _y0: &State<N>,
+        _t1: f64,
+        _y1: &State<N>,
+    ) -> f64 {
+        f64::INFINITY
+    }
 }
 
 /// Receives every accepted step and every non-terminal event.

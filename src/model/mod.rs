@@ -5,6 +5,7 @@
 //! by branch of the clamped thrust (`switching`), and one hop sampled on a time grid
 //! ([`trajectory`]).
 
+mod held;
 pub mod map;
 pub mod phases;
 pub mod sensitivity;

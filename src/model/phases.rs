@@ -19,6 +19,7 @@
 use crate::controller::energy::EnergyShaping;
 use crate::controller::swing::Swing;
 use crate::integrate::{Direction, EventSpec, State, System, MAX_EVENTS};
+use crate::model::held;
 use crate::params::Params;
 
 /// Size of the planar state, quadratures included.
@@ -122,6 +123,9 @@ pub struct Flight {
     switching: bool,
     /// The bound once the leg holds its angle: `g + F_max/m` (m/s²).
     held_curvature: f64,
+    /// The swing's bounds `(θ'max, θ''max)` (rad/s, rad/s²), for the held
+    /// branches' curvature bound.
+    leg_rates: (f64, f64),
     /// The smooth piece of the clamped thrust this system integrates.
     pub branch: ThrustBranch,
 }
@@ -134,13 +138,14 @@ pub struct Flight {
 /// ```text
 /// branch   integrates           stays while              guards (≥ 0 inside, fire below 0)
 /// Free     F_free               F_min ≤ F_free ≤ F_max   F_free − F_min,  F_max − F_free
-/// AtMin    clamp (= F_min)      F_free ≤ F_min           F_min − F_free
-/// AtMax    clamp (= F_max)      F_free ≥ F_max           F_free − F_max
+/// AtMin    F_min                F_free ≤ F_min           G_min (the sign of F_min − F_free)
+/// AtMax    F_max                F_free ≥ F_max           G_max (the sign of F_free − F_max)
 /// Clamped  clamp                always                   none (steps may straddle a kink)
 /// ```
 ///
-/// (Why the held branches integrate the clamp, not the constant: see
-/// `model::switching`.)
+/// (The held branches integrate their constant; their guards are
+/// `model::held`'s polynomials with a curvature bound, so that a dip of the
+/// minimiser out of the bound between two step ends is not missed.)
 ///
 /// The guards fire on leaving the branch's side *from* zero as well
 /// ([`Direction::Leaving`]): a branch entered exactly at its bound (the event
@@ -199,6 +204,7 @@ impl Flight {
             events: [own, SWITCH, SWITCH],
             switching: energy.f_min < energy.f_max,
             held_curvature: held,
+            leg_rates: (rate, accel),
             energy,
             inv_m: 1.0 / params.m,
             g: params.g,
@@ -268,17 +274,27 @@ impl Flight {
     }
 
     /// The thrust (N) a step on this branch integrates with leg cosine
-    /// `c`: on `Free` the minimiser itself, smooth past the bounds, so that
-    /// the step that carries a switch integrates one smooth function up to
-    /// it; on a held branch the clamp, so that a dip of the minimiser into
-    /// the bounds between two step ends (where the guard does not see it)
-    /// still acts on the state and shows in the error estimate, as a kink.
+    /// `c`: on `Free` the minimiser itself, smooth past the bounds, on a
+    /// held branch the bound, smooth past its release, so that the step
+    /// that carries a switch integrates one smooth function up to it.
     #[inline]
     fn branch_thrust(&self, z: f64, zd: f64, c: f64) -> f64 {
         let e = &self.energy;
         match self.branch {
             ThrustBranch::Free => e.unclamped_thrust(z, zd, c, e.f_min),
-            _ => e.thrust(z, zd, c, e.f_min),
+            ThrustBranch::AtMin => e.f_min,
+            ThrustBranch::AtMax => e.f_max,
+            ThrustBranch::Clamped => e.thrust(z, zd, c, e.f_min),
+        }
+    }
+
+    /// The bound a held branch holds, `None` on `Free` and `Clamped`.
+    #[inline]
+    fn held(&self) -> Option<held::Bound> {
+        match self.branch {
+            ThrustBranch::AtMin => Some(held::Bound::Min),
+            ThrustBranch::AtMax => Some(held::Bound::Max),
+            ThrustBranch::Free | ThrustBranch::Clamped => None,
         }
     }
 
@@ -344,6 +360,15 @@ impl<const M: usize> System<M> for Flight {
     }
 
     fn curvature(&self, index: usize, ta: f64, _tb: f64) -> f64 {
+        if index != TRANSITION {
+            // A held branch's switch guard is bounded step by step
+            // (`curvature_over`); the free branch's is checked at step ends.
+            return if self.held().is_some() && self.n_events() > 1 {
+                f64::INFINITY
+            } else {
+                0.0
+            };
+        }
         let swinging = self.events[index].curvature;
         match self.leg.end() {
             // Once the leg holds, only the body's own acceleration bends the
@@ -351,6 +376,30 @@ impl<const M: usize> System<M> for Flight {
             Some(end) if ta >= end && swinging > 0.0 => self.held_curvature,
             _ => swinging,
         }
+    }
+
+    fn curvature_over(&self, index: usize, t0: f64, y0: &State<M>, t1: f64, y1: &State<M>) -> f64 {
+        let Some(bound) = self.held().filter(|_| index != TRANSITION) else {
+            return f64::INFINITY;
+        };
+        let active = match bound {
+            held::Bound::Min => SWITCH_MIN,
+            held::Bound::Max => SWITCH_MAX,
+        };
+        if index != active {
+            // The other switch guard is the constant 1 on a held branch.
+            return 0.0;
+        }
+        let e = &self.energy;
+        let rates = match self.leg.end() {
+            Some(end) if t0 < end => self.leg_rates,
+            _ => (0.0, 0.0),
+        };
+        let ends = [(t0, y0), (t1, y1)].map(|(t, y)| {
+            let (_, c) = self.leg.sin_cos(t);
+            (y[ix::ZD], e.energy(y[ix::Z], y[ix::ZD]) - e.e_d, c)
+        });
+        held::curvature(e, bound, self.g, rates, ends, t1 - t0)
     }
 
     #[inline]
@@ -362,11 +411,20 @@ impl<const M: usize> System<M> for Flight {
         };
         if self.n_events() > 1 {
             let e = &self.energy;
-            let free = e.unclamped_thrust(y[ix::Z], y[ix::ZD], c, e.f_min);
+            let (z, zd) = (y[ix::Z], y[ix::ZD]);
             (g[SWITCH_MIN], g[SWITCH_MAX]) = match self.branch {
-                ThrustBranch::Free => (free - e.f_min, e.f_max - free),
-                ThrustBranch::AtMin => (e.f_min - free, 1.0),
-                ThrustBranch::AtMax => (1.0, free - e.f_max),
+                ThrustBranch::Free => {
+                    let free = e.unclamped_thrust(z, zd, c, e.f_min);
+                    (free - e.f_min, e.f_max - free)
+                }
+                ThrustBranch::AtMin => (
+                    held::guard(e, held::Bound::Min, e.energy(z, zd) - e.e_d, zd, c),
+                    1.0,
+                ),
+                ThrustBranch::AtMax => (
+                    1.0,
+                    held::guard(e, held::Bound::Max, e.energy(z, zd) - e.e_d, zd, c),
+                ),
                 ThrustBranch::Clamped => (1.0, 1.0),
             };
         }

@@ -11,15 +11,15 @@
 //! slope are continuous there, so nothing else changes).
 //!
 //! On `Free` the right-hand side is the minimiser itself, smooth past the
-//! bounds, so the step that carries a switch out of `Free` integrates one
-//! smooth function up to it. On a held branch it stays the clamp: the
-//! minimiser can dip into the bounds and out again between two step ends,
-//! where the guard does not see it, and the physical trajectory then takes
-//! another course (at `k ≈ 1049.2 N/m` on the PogoX orbit at 1.1 m /
-//! 0.5 m/s a held `F_max` over such a dip put the next apex 0.33 m high); with
-//! the clamp in the right-hand side the dip acts on the state and shows in
-//! the error estimate, and the guard fires at the next step end. The price
-//! is a kinked step at each exit from a held branch.
+//! bounds, and on a held branch the constant bound, smooth past its
+//! release: so the step that carries a switch integrates one smooth
+//! function up to it, and no step straddles a kink. The minimiser can dip
+//! out of a bound and back between two step ends (at `k ≈ 1049.2 N/m` on
+//! the PogoX orbit at 1.1 m / 0.5 m/s a held `F_max` over such a dip put
+//! the next apex 0.33 m high): the held branches' guards are polynomials
+//! of the state with the minimiser's sign and a curvature bound over each
+//! step (`model::held`), and the integrator searches every step where
+//! they could cross unseen.
 //!
 //! Step caps: in descent none — the touchdown guard's curvature bound
 //! (`Flight`'s `g + F_max/m + l0 (θ̇² + |θ̈|)`) makes the integrator search

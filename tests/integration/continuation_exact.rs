@@ -154,7 +154,10 @@ fn exact_k_branch_points_agree_with_tight_differences() {
 /// independent map step compresses the leg past `s_max`. The flagged
 /// points stay on the branch (it still turns back to the start), the
 /// summary names where each kind first appears, and the CSV and text mark
-/// them.
+/// them. Every point's step is exact, the lower branch's too (until the
+/// held thrust branches were integrated as constants, 105 of 196 points
+/// fell back to differences there), and its `A` agrees with central
+/// differences of the map at `rtol = 1e-12`.
 #[test]
 fn k_branch_points_carry_the_orbit_checks() {
     let dir = Scratch::new("continue-flags");
@@ -168,9 +171,30 @@ fn k_branch_points_carry_the_orbit_checks() {
     with_json.extend(["--json", "--out", &csv_arg]);
     let v = succeeded_json(&with_json);
     assert_eq!(v["stop"]["reason"], "turned_back");
+    assert_eq!(v["fd_fallback_points"], 0);
     let p0 = Params::pogox();
     let points = v["points"].as_array().unwrap();
     let f = |p: &serde_json::Value, k: &str| p[k].as_f64().unwrap();
+    let lower: Vec<_> = points.iter().filter(|p| f(p, "z_star") < 1.05).collect();
+    assert!(lower.len() > 50, "{}", lower.len());
+    for p in lower.iter().step_by(20) {
+        let (k, z, u) = (f(p, "param"), f(p, "z_star"), f(p, "u_star"));
+        let tight = Params {
+            k,
+            rtol: 1e-12,
+            atol: 1e-14,
+            ..p0
+        };
+        let mut map = PoincareMap::new(tight);
+        let h = 1e-5;
+        let mut v_next = |xd: f64| map.next_apex(Apex { z, xd }, u, 1.1).unwrap().v_next;
+        let a = (v_next(0.5 + h) - v_next(0.5 - h)) / (2.0 * h);
+        assert!(
+            (f(p, "A") - a).abs() < 1e-5 * a.abs(),
+            "k = {k}: A {} vs {a}",
+            f(p, "A")
+        );
+    }
     let mut first: Vec<(String, f64)> = Vec::new();
     for p in points {
         let (k, z, u) = (f(p, "param"), f(p, "z_star"), f(p, "u_star"));

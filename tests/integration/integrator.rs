@@ -138,9 +138,9 @@ fn harmonic_step_counts_pinned() {
         (PINNED_ACCEPTED, PINNED_REJECTED, PINNED_EVALS)
     );
 }
-const PINNED_ACCEPTED: usize = 214;
+const PINNED_ACCEPTED: usize = 223;
 const PINNED_REJECTED: usize = 1;
-const PINNED_EVALS: usize = 1292;
+const PINNED_EVALS: usize = 1346;
 
 /// On a smooth problem at a tight tolerance the higher orders pay: DOP853
 /// needs fewer evaluations than Verner 6(5), which needs fewer than DP5

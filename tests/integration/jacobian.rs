@@ -398,15 +398,15 @@ fn other_swings_agree_with_central_differences() {
     }
 }
 
-/// Over the 21 × 31 table of `README` (0.5…1.5 m, ±1.5 m/s) exact and FD
-/// gains agree to 1e-5 but at the low, fast corner: at 0.55 m / −1.3 m/s
-/// they are 1.2e-5 apart in `A`. There FD at the default tolerance is the
-/// one off: FD at `rtol = 1e-12` agrees with the exact `A` and `K` to 1e-6.
-/// (Since the flights stop at every thrust switch, FD at the default
-/// tolerance is less noisy: in `K` it is 1.9e-6 off, the exact 7e-7; it was
-/// more than five times the exact's distance before.)
+/// At the low, fast corner of the 21 × 31 table of `README` (0.55 m /
+/// −1.3 m/s) FD at the default tolerance used to be the one off: 1.2e-5
+/// from the exact `A` while the held thrust branches integrated the clamp
+/// (a kinked step in every flight). With each step on one smooth branch
+/// FD agrees with FD at `rtol = 1e-12` to 1e-9 there, and the exact
+/// gains to 1e-6 (measured: `A` 4.6e-9, `K` 7.1e-7 exact; 3.7e-10,
+/// 6.4e-10 FD: the exact `K` is off by as much as before the change).
 #[test]
-fn where_fd_is_noisy_exact_matches_tight_fd() {
+fn at_the_fast_corner_exact_and_fd_match_tight_fd() {
     let mut map = PoincareMap::new(Params::pogox());
     let o = orbit(&mut map, 0.55, -1.3);
     let ex = s2s::linearize_exact(&mut map, &o).expect("exact");
@@ -414,10 +414,8 @@ fn where_fd_is_noisy_exact_matches_tight_fd() {
     let mut tight_map = PoincareMap::new(tight());
     let tight_fd = s2s::linearize(&mut tight_map, &o, FdSteps::default()).expect("fd, tight");
     for (name, e, t, f) in [("A", ex.a, tight_fd.a, fd.a), ("K", ex.k, tight_fd.k, fd.k)] {
+        println!("{name}: exact {:.1e}, FD {:.1e}", rel(e, t), rel(f, t));
         assert!(rel(e, t) < 1e-6, "{name}: exact {e} vs tight FD {t}");
-        assert!(
-            rel(f, t) > 2.0 * rel(e, t),
-            "{name}: FD {f}, exact {e}, tight FD {t}"
-        );
+        assert!(rel(f, t) < 1e-8, "{name}: FD {f} vs tight FD {t}");
     }
 }

@@ -249,7 +249,7 @@ fn map_work_pinned() {
     assert_eq!(r.rhs_evals, fast.rhs_evals);
     assert_eq!(r.rhs_evals, PINNED_MAP_EVALS);
 }
-const PINNED_MAP_EVALS: usize = 1768;
+const PINNED_MAP_EVALS: usize = 1701;
 
 /// A swing that carries the foot through the ground and out again before
 /// the leg reaches its touchdown angle: neutral angle 0.3 rad ahead,
@@ -466,8 +466,10 @@ fn swing_through_vertical() -> Params {
 /// the solve is not called converged and says why. Whether Newton
 /// converges at all on a map this loose depends on the request (without the
 /// descent's step cap such a map is rough, and at 1.1 m / 0.5 m/s the line
-/// search now fails first: not converged, but not what this test is
-/// about), so the loose solves are of hops in place.
+/// search now fails first, and at `rtol = 3e-3` in place Newton stops
+/// at a residual of 1.02e-9: not converged, but not what this test is
+/// about), so the loose solves are of hops in place where Newton's
+/// residual meets its tolerance and the energy balance is what fails.
 #[test]
 fn an_orbit_whose_energy_does_not_balance_is_not_converged() {
     use slipsearch::solve::orbit::OrbitWarning;
@@ -479,7 +481,7 @@ fn an_orbit_whose_energy_does_not_balance_is_not_converged() {
         o.converged && imbalance.abs() < 1e-8 * s.thrust_work,
         "{imbalance}"
     );
-    for (rtol, h_d) in [(3e-3, 1.1), (1e-2, 1.0)] {
+    for (rtol, h_d) in [(1e-3, 1.1), (1e-2, 1.0)] {
         let loose = Params { rtol, ..p };
         let in_place = OrbitRequest { h_d, v_d: 0.0 };
         let o = solve_orbit(&mut PoincareMap::new(loose), in_place).unwrap();

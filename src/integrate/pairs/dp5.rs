@@ -19,7 +19,12 @@ impl<const N: usize> Pair<N> for Dp5 {
     const ORDER: i32 = 5;
     const ATTEMPT_EVALS: usize = 6;
     /// Hairer's DOPRI5 with β = 0.04.
-    const CONTROL: ControlSettings = ControlSettings::pi(5, 0.04, 0.2, 10.0);
+    /// Hairer's PI constants, with safety 0.875 instead of 0.9: with the
+    /// thrust switches as events (no step lost on a kink) the PogoX map at
+    /// the default `rtol = 1e-10` is then as accurate as it was with the
+    /// kinks' small steps (1.6e-9 at the nominal orbit, 2.6e-9 with 0.9;
+    /// README, Speed), for 1589 evaluations instead of 1535.
+    const CONTROL: ControlSettings = ControlSettings::pi(5, 0.04, 0.2, 10.0).with_safety(0.875);
 
     /// Written as explicit loops over the components so that no
     /// temporaries are formed.

@@ -119,9 +119,18 @@ impl FlightVar {
         // As `Flight`'s right-hand side: the minimiser itself on `Free`, the
         // clamp on the held branches.
         let (z, zd) = (y[ix::Z], y[ix::ZD]);
+        // A held branch integrates its constant: no gradient.
+        let held = |f| ThrustPartials {
+            f,
+            dz: 0.0,
+            dzd: 0.0,
+            dcos: 0.0,
+        };
         let tp = match self.flight.branch {
             ThrustBranch::Free => e.free_partials(z, zd, c, e.f_min),
-            _ => e.thrust_partials(z, zd, c, e.f_min),
+            ThrustBranch::AtMin => held(e.f_min),
+            ThrustBranch::AtMax => held(e.f_max),
+            ThrustBranch::Clamped => e.thrust_partials(z, zd, c, e.f_min),
         };
         (s, c, tp)
     }
@@ -174,6 +183,17 @@ impl System<NV> for FlightVar {
 
     fn curvature(&self, index: usize, ta: f64, tb: f64) -> f64 {
         <Flight as System<NV>>::curvature(&self.flight, index, ta, tb)
+    }
+
+    fn curvature_over(
+        &self,
+        index: usize,
+        t0: f64,
+        y0: &State<NV>,
+        t1: f64,
+        y1: &State<NV>,
+    ) -> f64 {
+        <Flight as System<NV>>::curvature_over(&self.flight, index, t0, y0, t1, y1)
     }
 
     #[inline]
