@@ -327,18 +327,14 @@ impl ArcFit {
         if !(self.started && dof > 0.0) {
             return None;
         }
-        let w = self.weight;
-        let m11 = self.s2 + w * self.n;
-        let det = self.n * m11 - self.s1 * self.s1;
-        if !(det > 0.0 && det.is_finite()) {
-            return None;
-        }
+        let lines = self.lines()?;
         let mut fitted = 0.0;
-        for ((&sy, &ssy), &su) in self.sy.iter().zip(&self.ssy).zip(&self.su) {
-            let r1 = ssy + w * su;
-            let p0 = (m11 * sy - self.s1 * r1) / det;
-            let v0 = (self.n * r1 - self.s1 * sy) / det;
-            fitted += p0 * sy + v0 * r1;
+        for (((p0, v0), &sy), (&ssy, &su)) in lines
+            .iter()
+            .zip(&self.sy)
+            .zip(self.ssy.iter().zip(&self.su))
+        {
+            fitted += p0 * sy + v0 * (ssy + self.weight * su);
         }
         // The normal equations' identity RSS = Σ (y² + w u²) − θᵀ Xᵀ y.
         let rss = (self.squares - fitted).max(0.0);
@@ -386,39 +382,50 @@ impl ArcFit {
         }
     }
 
-    /// The fitted state at `s` (s) after `t_0`, where the known motion was
-    /// `known_p` (m), `known_v` (m/s).
-    fn state_at(&self, s: f64, known_p: [f64; 3], known_v: [f64; 3]) -> Option<ArcState> {
-        if !self.started || self.n < 1.0 {
-            return None;
-        }
+    /// Each axis's least-squares line `(p_0, v_0)` from the normal
+    /// equations `[[n, Σs], [Σs, Σs² + w n]] (p_0, v_0) = (Σy, Σ(s y) + w Σu)`;
+    /// `None` while their determinant is not positive and finite.
+    fn lines(&self) -> Option<[(f64, f64); 3]> {
         let w = self.weight;
         let m11 = self.s2 + w * self.n;
         let det = self.n * m11 - self.s1 * self.s1;
         if !(det > 0.0 && det.is_finite()) {
             return None;
         }
+        let mut out = [(0.0, 0.0); 3];
+        for (line, ((&sy, &ssy), &su)) in out
+            .iter_mut()
+            .zip(self.sy.iter().zip(&self.ssy).zip(&self.su))
+        {
+            let r1 = ssy + w * su;
+            *line = (
+                (m11 * sy - self.s1 * r1) / det,
+                (self.n * r1 - self.s1 * sy) / det,
+            );
+        }
+        Some(out)
+    }
+
+    /// The fitted state at `s` (s) after `t_0`, where the known motion was
+    /// `known_p` (m), `known_v` (m/s).
+    fn state_at(&self, s: f64, known_p: [f64; 3], known_v: [f64; 3]) -> Option<ArcState> {
+        if !self.started || self.n < 1.0 {
+            return None;
+        }
+        let lines = self.lines()?;
         let mut out = ArcState {
             position: [0.0; 3],
             velocity: [0.0; 3],
             samples: self.n as u32,
         };
         for i in 0..3 {
-            let (Some(&sy), Some(&ssy), Some(&su)) =
-                (self.sy.get(i), self.ssy.get(i), self.su.get(i))
+            let (Some(&sy), Some(&su), Some(&line)) =
+                (self.sy.get(i), self.su.get(i), lines.get(i))
             else {
                 continue;
             };
-            let (p0, v0) = if self.n == 1.0 {
-                // One sample (w > 0): the sample itself, without rounding.
-                (sy, su)
-            } else {
-                let r1 = ssy + w * su;
-                (
-                    (m11 * sy - self.s1 * r1) / det,
-                    (self.n * r1 - self.s1 * sy) / det,
-                )
-            };
+            // One sample (w > 0): the sample itself, without rounding.
+            let (p0, v0) = if self.n == 1.0 { (sy, su) } else { line };
             let (Some(p), Some(v), Some(&kp), Some(&kv), Some(&o)) = (
                 out.position.get_mut(i),
                 out.velocity.get_mut(i),
