@@ -36,12 +36,12 @@ impl<const N: usize> Pair<N> for Dop853 {
         k[0] = *f;
         stages(sys, t, y, h, (&C[1..], &A[1..]), &mut k, 1);
         // The update's slope Σ B k, kept for the 3rd-order estimate.
-        let mut slope = State::<N>::zeros();
+        let slope = combine(&B, &k);
         let mut y1 = State::<N>::zeros();
         for n in 0..N {
-            slope[n] = combine(&B, &k, n);
             y1[n] = y[n] + h * slope[n];
         }
+        let er = combine(&ER, &k);
         let (mut e5, mut e3) = (0.0, 0.0);
         for n in 0..tol.n_err {
             let sk = tol.scale(y[n], y1[n]);
@@ -50,7 +50,7 @@ impl<const N: usize> Pair<N> for Dop853 {
                 + BHH[1] * k[BHH_STAGES[1]][n]
                 + BHH[2] * k[BHH_STAGES[2]][n];
             let r3 = (dy - low) / sk;
-            let r5 = combine(&ER, &k, n) / sk;
+            let r5 = er[n] / sk;
             e3 += r3 * r3;
             e5 += r5 * r5;
         }
@@ -103,8 +103,11 @@ impl<const N: usize> Pair<N> for Dop853 {
             r[1][n] = dy;
             r[2][n] = bspl;
             r[3][n] = dy - h * k[STAGES][n] - bspl;
-            for (row, dj) in D.iter().enumerate() {
-                r[4 + row][n] = h * combine(dj, &k, n);
+        }
+        for (row, dj) in D.iter().enumerate() {
+            let sum = combine(dj, &k);
+            for n in 0..N {
+                r[4 + row][n] = h * sum[n];
             }
         }
         d

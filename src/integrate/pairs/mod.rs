@@ -110,15 +110,10 @@ pub(super) fn stage<const N: usize, const W: usize, S: System<N>>(
     k: &[State<N>],
     out: &mut State<N>,
 ) {
+    let acc = combine(row, k);
     let mut yt = State::<N>::zeros();
     for n in 0..N {
-        let mut acc = 0.0;
-        for (j, kj) in k.iter().enumerate() {
-            if row[j] != 0.0 {
-                acc += row[j] * kj[n];
-            }
-        }
-        yt[n] = y[n] + h * acc;
+        yt[n] = y[n] + h * acc[n];
     }
     sys.rhs(t + c * h, &yt, out);
 }
@@ -141,17 +136,18 @@ pub(super) fn stages<const N: usize, const W: usize, S: System<N>>(
     }
 }
 
-/// `Σ_j w[j] k[j][n]` over the stages `k`, skipping zero weights.
+/// `Σ_j w[j] k[j]` over the stages `k` (at most `W` of them), skipping zero
+/// weights. The stages are the outer loop, so that each weight is tested
+/// once and the components are summed together; each component still adds
+/// its terms in stage order, as a loop over one component would.
 #[inline(always)]
-pub(super) fn combine<const N: usize, const W: usize>(
-    w: &[f64; W],
-    k: &[State<N>],
-    n: usize,
-) -> f64 {
-    let mut acc = 0.0;
-    for (j, kj) in k.iter().enumerate() {
-        if w[j] != 0.0 {
-            acc += w[j] * kj[n];
+pub(super) fn combine<const N: usize, const W: usize>(w: &[f64; W], k: &[State<N>]) -> State<N> {
+    let mut acc = State::<N>::zeros();
+    for (&wj, kj) in w.iter().zip(k) {
+        if wj != 0.0 {
+            for n in 0..N {
+                acc[n] += wj * kj[n];
+            }
         }
     }
     acc

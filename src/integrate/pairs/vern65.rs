@@ -42,14 +42,16 @@ impl<const N: usize> Pair<N> for Vern65 {
             &mut k,
             1,
         );
+        let slope = combine(&B, &k[..STAGES - 1]);
         let mut y1 = State::<N>::zeros();
         for n in 0..N {
-            y1[n] = y[n] + h * combine(&B, &k[..STAGES - 1], n);
+            y1[n] = y[n] + h * slope[n];
         }
         sys.rhs(t + h, &y1, &mut k[STAGES - 1]);
+        let e = combine(&E, &k);
         let mut sum = 0.0;
         for n in 0..tol.n_err {
-            let r = h * combine(&E, &k, n) / tol.scale(y[n], y1[n]);
+            let r = h * e[n] / tol.scale(y[n], y1[n]);
             sum += r * r;
         }
         Trial {
@@ -88,14 +90,18 @@ impl<const N: usize> Pair<N> for Vern65 {
         evals.set(evals.get() + 3);
         let mut d = Dense::power(t0, h, DEG + 1);
         let r = &mut d.r;
-        for n in 0..N {
-            r[0][n] = y0[n];
-            for p in 0..DEG {
-                let mut acc = 0.0;
-                for (i, ki) in k.iter().enumerate() {
-                    acc += BI[i][p] * ki[n];
+        r[0] = *y0;
+        for p in 0..DEG {
+            // Stage by stage, all components together (each component adds
+            // its terms in stage order).
+            let mut acc = State::<N>::zeros();
+            for (bi, ki) in BI.iter().zip(&k) {
+                for n in 0..N {
+                    acc[n] += bi[p] * ki[n];
                 }
-                r[p + 1][n] = h * acc;
+            }
+            for n in 0..N {
+                r[p + 1][n] = h * acc[n];
             }
         }
         d
