@@ -5,7 +5,7 @@ use std::cell::Cell;
 
 use super::control::PiControl;
 use super::dense::{Dense, Interpolant, Step};
-use super::events;
+use super::events::{self, EventSpec};
 use super::method::Method;
 use super::options::Options;
 use super::outcome::{IntegrateError, Outcome, Span, Stats, Stop};
@@ -372,90 +372,30 @@ impl Integrator {
             g_prev[..n_ev].copy_from_slice(&g_end[..n_ev]);
             return None;
         }
-        let mut dense: Option<Dense<N>> = None;
-        // Sub-intervals still to check, latest last so that the earliest is
-        // popped first: events come out in time order.
-        let mut stack = [Interval {
+        let mut search = Search {
+            sys,
+            specs,
+            step,
+            observer,
+            over,
+            hidden_crossings: self.opts.hidden_crossings,
+            event_tol: self.opts.event_tol,
+            dense: None,
+            splits: 0,
+            guard_evals: 0,
+        };
+        let whole = Interval {
             ta: t0,
             tb: t1,
             ga: *g_prev,
             gb: g_end,
-            depth: 0,
-        }; MAX_DEPTH + 1];
-        let mut len = 1;
-        let mut splits = 0;
-        while len > 0 {
-            len -= 1;
-            let iv = stack[len];
-            let width = iv.tb - iv.ta;
-            let hidden = splits < MAX_SPLITS
-                && (0..n_ev).any(|i| may_hide(i, iv.ta, iv.tb, iv.ga[i], iv.gb[i]));
-            if hidden && iv.depth < MAX_DEPTH && width > self.opts.event_tol {
-                splits += 1;
-                // Bisect: the sag bound shrinks as width², so this ends
-                // quickly unless a guard grazes zero.
-                let tm = iv.ta + 0.5 * width;
-                let ym = dense.get_or_insert_with(|| step.dense()).eval(tm);
-                let mut gm = [0.0; MAX_EVENTS];
-                sys.guards(tm, &ym, &mut gm);
-                self.stats.guard_evals += 1;
-                let depth = iv.depth + 1;
-                stack[len] = Interval {
-                    ta: tm,
-                    tb: iv.tb,
-                    ga: gm,
-                    gb: iv.gb,
-                    depth,
-                };
-                stack[len + 1] = Interval {
-                    ta: iv.ta,
-                    tb: tm,
-                    ga: iv.ga,
-                    gb: gm,
-                    depth,
-                };
-                len += 2;
-                continue;
-            }
-            // Crossings in this sub-interval, refined, in time order.
-            let mut found: [(f64, usize); MAX_EVENTS] = [(f64::INFINITY, 0); MAX_EVENTS];
-            let mut n_found = 0;
-            for i in 0..n_ev {
-                if specs[i].direction.crosses(iv.ga[i], iv.gb[i]) {
-                    let d = *dense.get_or_insert_with(|| step.dense());
-                    let mut g = [0.0; MAX_EVENTS];
-                    let (root, evals) = events::illinois(
-                        |t| {
-                            sys.guards(t, &d.eval(t), &mut g);
-                            g[i]
-                        },
-                        iv.ta,
-                        iv.tb,
-                        iv.ga[i],
-                        iv.gb[i],
-                        self.opts.event_tol,
-                    );
-                    self.stats.guard_evals += evals;
-                    found[n_found] = (root, i);
-                    n_found += 1;
-                }
-            }
-            let found = &mut found[..n_found];
-            found.sort_by(|a, b| a.0.total_cmp(&b.0));
-            for &(te, i) in found.iter() {
-                let ye = if te == t1 {
-                    *step.y_full
-                } else {
-                    dense.get_or_insert_with(|| step.dense()).eval(te)
-                };
-                if specs[i].terminal {
-                    return Some((i, te, ye));
-                }
-                observer.event(i, te, &ye);
-            }
+        };
+        let event = search.interval(&whole, 0);
+        self.stats.guard_evals += search.guard_evals;
+        if event.is_none() {
+            g_prev[..n_ev].copy_from_slice(&g_end[..n_ev]);
         }
-        g_prev[..n_ev].copy_from_slice(&g_end[..n_ev]);
-        None
+        event
     }
 }
 
@@ -474,7 +414,115 @@ struct Interval {
     tb: f64,
     ga: [f64; MAX_EVENTS],
     gb: [f64; MAX_EVENTS],
-    depth: usize,
+}
+
+/// The search of one accepted step for crossings, hidden ones included:
+/// a depth-first bisection on the call stack, earlier half first, so that
+/// events come out in time order.
+struct Search<'a, 'o, const N: usize, S, O: ?Sized> {
+    sys: &'a S,
+    specs: &'a [EventSpec],
+    step: &'a Step<'a, N>,
+    observer: &'o mut O,
+    /// The state-dependent curvature bounds over the whole step.
+    over: [f64; MAX_EVENTS],
+    hidden_crossings: bool,
+    event_tol: f64,
+    /// The step's dense output, built the first time it is needed.
+    dense: Option<Dense<N>>,
+    splits: usize,
+    guard_evals: usize,
+}
+
+impl<const N: usize, S: System<N>, O: Observer<N> + ?Sized> Search<'_, '_, N, S, O> {
+    fn dense(&mut self) -> &Dense<N> {
+        let step = self.step;
+        self.dense.get_or_insert_with(|| step.dense())
+    }
+
+    /// Whether guard `i` could cross and come back unseen between `ta` and
+    /// `tb`, where it is `ga` and `gb`.
+    fn may_hide(&self, i: usize, ta: f64, tb: f64, ga: f64, gb: f64) -> bool {
+        self.hidden_crossings
+            && self.specs[i].may_hide(
+                self.sys.curvature(i, ta, tb).min(self.over[i]),
+                ga,
+                gb,
+                tb - ta,
+            )
+    }
+
+    /// Searches `iv`, `depth` bisections deep: reports its non-terminal
+    /// events to the observer in time order and returns the first terminal
+    /// one, if any, with its time and state.
+    fn interval(&mut self, iv: &Interval, depth: usize) -> Option<(usize, f64, State<N>)> {
+        let n_ev = self.specs.len();
+        let width = iv.tb - iv.ta;
+        let hidden = self.splits < MAX_SPLITS
+            && (0..n_ev).any(|i| self.may_hide(i, iv.ta, iv.tb, iv.ga[i], iv.gb[i]));
+        if hidden && depth < MAX_DEPTH && width > self.event_tol {
+            self.splits += 1;
+            // Bisect: the sag bound shrinks as width², so this ends
+            // quickly unless a guard grazes zero.
+            let tm = iv.ta + 0.5 * width;
+            let ym = self.dense().eval(tm);
+            let mut gm = [0.0; MAX_EVENTS];
+            self.sys.guards(tm, &ym, &mut gm);
+            self.guard_evals += 1;
+            let left = Interval {
+                tb: tm,
+                gb: gm,
+                ..*iv
+            };
+            if let Some(event) = self.interval(&left, depth + 1) {
+                return Some(event);
+            }
+            let right = Interval {
+                ta: tm,
+                ga: gm,
+                ..*iv
+            };
+            return self.interval(&right, depth + 1);
+        }
+        // Crossings in this sub-interval, refined, in time order.
+        let mut found: [(f64, usize); MAX_EVENTS] = [(f64::INFINITY, 0); MAX_EVENTS];
+        let mut n_found = 0;
+        for i in 0..n_ev {
+            if self.specs[i].direction.crosses(iv.ga[i], iv.gb[i]) {
+                let d = *self.dense();
+                let sys = self.sys;
+                let mut g = [0.0; MAX_EVENTS];
+                let (root, evals) = events::illinois(
+                    |t| {
+                        sys.guards(t, &d.eval(t), &mut g);
+                        g[i]
+                    },
+                    iv.ta,
+                    iv.tb,
+                    iv.ga[i],
+                    iv.gb[i],
+                    self.event_tol,
+                );
+                self.guard_evals += evals;
+                found[n_found] = (root, i);
+                n_found += 1;
+            }
+        }
+        let found = &mut found[..n_found];
+        found.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for &(te, i) in found.iter() {
+            let ye = if te == self.step.t_full {
+                *self.step.y_full
+            } else {
+                self.dense().eval(te)
+            };
+            if self.specs[i].terminal {
+                return Some((i, te, ye));
+            }
+            self.observer.event(i, te, &ye);
+        }
+        None
+    }
 }
 
 /// An accepted step's data, from which its dense output is built on demand.
