@@ -7,7 +7,8 @@
 //! touchdown and liftoff differences, `METHOD=dop853` or `vern65` another
 //! pair at its default tolerances, `RTOL=…` another tolerance); with the
 //! arguments `loop N` it
-//! evaluates the nominal map N times, for callgrind:
+//! evaluates the nominal map N times (`loop N bench`: the benchmark's map,
+//! from the apex at the target with u = 0.036), for callgrind:
 //! `valgrind --tool=callgrind target/release/examples/map_work loop 101`
 //! less `loop 1`, divided by 100, is the instructions of one map.
 
@@ -47,13 +48,17 @@ fn main() {
     let mut p = Params::pogox().with_method(method);
     if args.first().map(String::as_str) == Some("loop") {
         let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(100);
+        // `loop N bench`: the inputs of `cargo bench --bench map --
+        // map_next_apex` (the apex at the target, u = 0.036) instead.
+        let (apex, u, h_d) = if args.get(2).map(String::as_str) == Some("bench") {
+            (Apex { z: 1.1, xd: 0.5 }, 0.036, 1.1)
+        } else {
+            nominal
+        };
         let mut map = PoincareMap::new(p);
         let mut acc = 0.0;
         for _ in 0..n {
-            acc += map
-                .next_apex(nominal.0, nominal.1, nominal.2)
-                .unwrap()
-                .z_next;
+            acc += map.next_apex(apex, u, h_d).unwrap().z_next;
         }
         std::hint::black_box(acc);
         return;

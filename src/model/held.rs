@@ -62,54 +62,76 @@ pub(crate) fn guard(e: &EnergyShaping, bound: Bound, eta: f64, zd: f64, c: f64) 
     }
 }
 
+/// The variables of a held guard at one end of a step.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Sample {
+    /// Vertical velocity `zd` (m/s).
+    pub zd: f64,
+    /// Energy error `η = E − E_d` (J).
+    pub eta: f64,
+    /// `cos θ`.
+    pub c: f64,
+    /// `sin θ`.
+    pub s: f64,
+    /// The leg's rate `θ'` (rad/s).
+    pub rate: f64,
+}
+
 /// A bound on `|G''|` of `bound`'s guard over a step of width `w` (s) on
-/// which the thrust is held, with `(zd, η, c)` at its ends `ends` and the
-/// leg's rate bounds `(θ'max, θ''max)` (rad/s, rad/s²) over it; `g`
-/// gravity (m/s²).
+/// which the thrust is held, with the guard's variables at its ends `ends`
+/// and the leg's rate bounds `(θ'max, θ''max)` (rad/s, rad/s²) over the
+/// swing; `g` gravity (m/s²).
+///
+/// The leg's rate over the step is within `max(|θ'(t0)|, |θ'(t1)|) +
+/// θ''max w/2` (and `θ'max`), `|sin θ|` within its ends' plus that rate
+/// times `w/2`; so `|c'| = |sin θ θ'|` and `|c''| ≤ θ'² + |sin θ| θ''max`
+/// are bounded by the step's own motion, which for the small angles of a
+/// hop is a tenth of what the swing's extreme rates would give.
 pub(crate) fn curvature(
     e: &EnergyShaping,
     bound: Bound,
     g: f64,
-    rates: (f64, f64),
-    ends: [(f64, f64, f64); 2],
+    (rate_max, accel): (f64, f64),
+    ends: [Sample; 2],
     w: f64,
 ) -> f64 {
     let f = match bound {
         Bound::Min => e.f_min,
         Bound::Max => e.f_max,
     };
-    let (rate, accel) = rates;
-    let [(zd0, eta0, c0), (zd1, eta1, c1)] = ends;
-    // `|c'| ≤ θ'max`: the cosine's range over the step, and with it the
-    // ranges of `zd' = F c/m − g` and `η'/zd = F c − F_min` (linear in c,
-    // so bounded at the range's ends).
-    let c_lo = (c0.min(c1) - 0.5 * rate * w).max(-1.0);
-    let c_hi = (c0.max(c1) + 0.5 * rate * w).min(1.0);
+    let [a, b] = ends;
+    let half = 0.5 * w;
+    let rate = (a.rate.abs().max(b.rate.abs()) + accel * half).min(rate_max);
+    let sin = (a.s.abs().max(b.s.abs()) + rate * half).min(1.0);
+    // |c'| over the step.
+    let c_rate = sin * rate;
+    // The cosine's range over the step, and with it the ranges of
+    // `zd' = F c/m − g` and `η'/zd = F c − F_min` (linear in c, so bounded
+    // at the range's ends).
+    let c_lo = (a.c.min(b.c) - c_rate * half).max(-1.0);
+    let c_hi = (a.c.max(b.c) + c_rate * half).min(1.0);
     let at_ends = |q: &dyn Fn(f64) -> f64| q(c_lo).abs().max(q(c_hi).abs());
     let dz1 = at_ends(&|c| f * c / e.m - g);
     let lever = at_ends(&|c| f * c - e.f_min);
     let f = f.abs();
-    let z = zd0.abs().max(zd1.abs()) + 0.5 * dz1 * w;
+    let z = a.zd.abs().max(b.zd.abs()) + dz1 * half;
     let de1 = z * lever;
-    let h = eta0.abs().max(eta1.abs()) + 0.5 * de1 * w;
-    // Per variable (η, zd, c): magnitude, |first|, |second derivative|.
-    let x = [h, z, c_lo.abs().max(c_hi.abs())];
-    let d1 = [de1, dz1, rate];
-    let d2 = [
-        dz1 * lever + z * f * rate,
-        f * rate / e.m,
-        rate * rate + accel,
-    ];
-    let terms: &[(f64, [i32; 3])] = match bound {
-        Bound::Min => &[
-            (e.gamma, [1, 1, 1]),
-            (2.0 * e.f_min, [0, 2, 2]),
-            (2.0 * e.f_min, [0, 2, 1]),
-        ],
+    let h = a.eta.abs().max(b.eta.abs()) + de1 * half;
+    // Per variable (η, zd, c, c − 1): magnitude, |first|, |second
+    // derivative|: η'' = zd' (F c − F_min) + zd F c', zd'' = F c'/m,
+    // c'' = −c θ'² − s θ''. `c − 1` is a variable of its own so that
+    // `G_min`'s `2 F_min zd² c (c − 1)` is bounded as the small product it
+    // is, not as the difference of two large terms.
+    let c_dd = rate * rate + sin * accel;
+    let x = [h, z, c_lo.abs().max(c_hi.abs()), 1.0 - c_lo];
+    let d1 = [de1, dz1, c_rate, c_rate];
+    let d2 = [dz1 * lever + z * f * c_rate, f * c_rate / e.m, c_dd, c_dd];
+    let terms: &[(f64, [i32; 4])] = match bound {
+        Bound::Min => &[(e.gamma, [1, 1, 1, 0]), (2.0 * e.f_min, [0, 2, 1, 1])],
         Bound::Max => &[
-            (2.0 * e.gamma, [3, 1, 1]),
-            (4.0 * e.f_max, [2, 2, 2]),
-            (4.0 * e.f_min, [2, 2, 1]),
+            (2.0 * e.gamma, [3, 1, 1, 0]),
+            (4.0 * e.f_max, [2, 2, 2, 0]),
+            (4.0 * e.f_min, [2, 2, 1, 0]),
         ],
     };
     terms
@@ -124,33 +146,33 @@ pub(crate) fn curvature(
 /// ```text
 /// M'' = Σ_k ∂_k M x_k'' + Σ_{k,l} ∂_k ∂_l M x_k' x_l'
 /// ```
-fn monomial_curvature(e: [i32; 3], x: [f64; 3], d1: [f64; 3], d2: [f64; 3]) -> f64 {
+fn monomial_curvature<const K: usize>(e: [i32; K], x: [f64; K], d1: [f64; K], d2: [f64; K]) -> f64 {
     // x_k^j for j = 0..=3 (the exponents here are at most 3).
     let pows = x.map(|v| [1.0, v, v * v, v * v * v]);
     // Π x_k^{e_k − sub_k} (every exponent is ≥ 0 where it is used).
-    let power = |sub: [i32; 3]| -> f64 {
-        (0..3)
+    let power = |sub: [i32; K]| -> f64 {
+        (0..K)
             .map(|k| pows[k][(e[k] - sub[k]).clamp(0, 3) as usize])
             .product::<f64>()
     };
     let unit = |k: usize| {
-        let mut u = [0; 3];
+        let mut u = [0; K];
         u[k] = 1;
         u
     };
     let mut sum = 0.0;
-    for k in 0..3 {
+    for k in 0..K {
         if e[k] == 0 {
             continue;
         }
         let ek = f64::from(e[k]);
         sum += ek * power(unit(k)) * d2[k];
         if e[k] >= 2 {
-            let mut two = [0; 3];
+            let mut two = [0; K];
             two[k] = 2;
             sum += ek * (ek - 1.0) * power(two) * d1[k] * d1[k];
         }
-        for l in (k + 1)..3 {
+        for l in (k + 1)..K {
             if e[l] == 0 {
                 continue;
             }
@@ -216,38 +238,44 @@ mod tests {
             } else {
                 e.f_max
             };
-            // Semi-implicit Euler at 1e-6 s: plenty for second differences
-            // over 1e-3 s windows.
-            let dt = 1e-6;
-            let (mut z, mut zd, mut t) = (1.1, 0.0, 0.0);
+            // Classical RK4 at 1e-5 s on (zd, z, η), η integrated as
+            // `η' = zd (F c − F_min)` so that it carries no cancellation
+            // (near the apex η is ~1e-8 J on an energy of ~20 J, and the
+            // bound is that tight).
+            let dt = 1e-5;
+            let rhs = |t: f64, y: [f64; 3]| {
+                let (_, c) = leg.sin_cos(t);
+                [f * c / e.m - p.g, y[0], y[0] * (f * c - e.f_min)]
+            };
+            let axpy = |y: [f64; 3], a: f64, k: [f64; 3]| [0, 1, 2].map(|i| y[i] + a * k[i]);
+            let (mut y, mut t) = ([0.0, 1.1, e.energy(1.1, 0.0) - e.e_d], 0.0);
             let mut samples = Vec::new();
             while t < 0.35 {
-                let (_, c) = leg.sin_cos(t);
-                samples.push((t, z, zd, c));
-                zd += dt * (f * c / e.m - p.g);
-                z += dt * zd;
+                let (sn, c) = leg.sin_cos(t);
+                samples.push((t, y[2], y[0], c, sn, leg.rate(t)));
+                let k1 = rhs(t, y);
+                let k2 = rhs(t + 0.5 * dt, axpy(y, 0.5 * dt, k1));
+                let k3 = rhs(t + 0.5 * dt, axpy(y, 0.5 * dt, k2));
+                let k4 = rhs(t + dt, axpy(y, dt, k3));
+                y = [0, 1, 2].map(|i| y[i] + dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]));
                 t += dt;
             }
-            let step = 1000; // windows of 1e-3 s
+            let step = 100; // windows of 1e-3 s
             let mut worst = 0.0f64;
+            // (t, η, zd, c, s, θ')
             for w in samples.windows(2 * step + 1).step_by(step) {
-                let g = |s: &(f64, f64, f64, f64)| {
-                    guard(&e, bound, e.energy(s.1, s.2) - e.e_d, s.2, s.3)
+                let g = |s: &(f64, f64, f64, f64, f64, f64)| guard(&e, bound, s.1, s.2, s.3);
+                let sample = |s: &(f64, f64, f64, f64, f64, f64)| Sample {
+                    zd: s.2,
+                    eta: s.1,
+                    c: s.3,
+                    s: s.4,
+                    rate: s.5,
                 };
                 let h = w[step].0 - w[0].0;
                 let second = (g(&w[0]) - 2.0 * g(&w[step]) + g(&w[2 * step])) / (h * h);
                 let (a, b) = (&w[0], &w[2 * step]);
-                let kappa = curvature(
-                    &e,
-                    bound,
-                    p.g,
-                    rates,
-                    [
-                        (a.2, e.energy(a.1, a.2) - e.e_d, a.3),
-                        (b.2, e.energy(b.1, b.2) - e.e_d, b.3),
-                    ],
-                    b.0 - a.0,
-                );
+                let kappa = curvature(&e, bound, p.g, rates, [sample(a), sample(b)], b.0 - a.0);
                 assert!(
                     second.abs() <= kappa,
                     "{bound:?} at t = {}: {second} > {kappa}",
@@ -255,11 +283,10 @@ mod tests {
                 );
                 worst = worst.max(second.abs() / kappa);
             }
-            // The bound is not absurdly loose either (it drives the work):
-            // measured 3.6e-2 (F_min) and 0.36 (F_max) of it is reached,
-            // the chain rule's magnitudes being taken at their worst.
+            // The bound is not loose either (it drives the work): at its
+            // tightest 0.89 (F_min) and 0.55 (F_max) of it is reached.
             assert!(
-                worst > 1e-2,
+                worst > 0.3,
                 "{bound:?}: the bound is {} times the curvature",
                 1.0 / worst
             );

@@ -396,8 +396,14 @@ impl<const M: usize> System<M> for Flight {
             _ => (0.0, 0.0),
         };
         let ends = [(t0, y0), (t1, y1)].map(|(t, y)| {
-            let (_, c) = self.leg.sin_cos(t);
-            (y[ix::ZD], e.energy(y[ix::Z], y[ix::ZD]) - e.e_d, c)
+            let (s, c) = self.leg.sin_cos(t);
+            held::Sample {
+                zd: y[ix::ZD],
+                eta: e.energy(y[ix::Z], y[ix::ZD]) - e.e_d,
+                c,
+                s,
+                rate: self.leg.rate(t),
+            }
         });
         held::curvature(e, bound, self.g, rates, ends, t1 - t0)
     }
