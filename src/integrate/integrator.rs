@@ -282,8 +282,9 @@ impl Integrator {
     }
 
     /// Initial step size (Hairer, Nørsett & Wanner, §II.4, and `HINIT` of
-    /// their DOPRI5): one explicit Euler probe to estimate the second
-    /// derivative; `order` is the pair's.
+    /// their DOPRI5): an explicit Euler probe to estimate the second
+    /// derivative, repeated at the larger step while the estimate's cap of
+    /// 100 probe steps binds; `order` is the pair's.
     fn initial_step<const N: usize, S: System<N>>(
         &mut self,
         sys: &S,
@@ -308,16 +309,28 @@ impl Integrator {
             (dny / dnf).sqrt() * 0.01
         };
         h = h.min(h_max);
+        // Hairer's estimate caps the step at 100 times the probe's, whose
+        // second difference was measured at the probe's scale. Where the
+        // cap binds (a state with components at zero, such as `x` and `zd`
+        // at an apex, has their scale `atol`, which makes the first guess
+        // tiny), the probe is taken again at the capped step: at most
+        // `PROBES` evaluations in all.
         let mut f1 = State::<N>::zeros();
-        self.eval(sys, t + h, &(y + f * h), &mut f1);
-        let der2 = norm2(&(f1 - f)).sqrt() / h;
-        let der12 = der2.max(dnf.sqrt());
-        let h1 = if der12 <= 1e-15 {
-            (h * 1e-3).max(1e-6)
-        } else {
-            (0.01 / der12).powf(1.0 / order as f64)
-        };
-        let h = (100.0 * h).min(h1).min(h_max);
+        for _ in 0..PROBES {
+            self.eval(sys, t + h, &(y + f * h), &mut f1);
+            let der2 = norm2(&(f1 - f)).sqrt() / h;
+            let der12 = der2.max(dnf.sqrt());
+            let h1 = if der12 <= 1e-15 {
+                (h * 1e-3).max(1e-6)
+            } else {
+                (0.01 / der12).powf(1.0 / order as f64)
+            };
+            let capped = 100.0 * h < h1;
+            h = (100.0 * h).min(h1).min(h_max);
+            if !capped || h >= h_max {
+                break;
+            }
+        }
         if h.is_finite() {
             Ok(h)
         } else {
@@ -399,6 +412,10 @@ impl Integrator {
     }
 }
 
+/// Most Euler probes of the initial-step estimate (each a right-hand-side
+/// evaluation; each lets the step grow 100-fold).
+const PROBES: usize = 3;
+
 /// Deepest bisection of a step in the search for hidden crossings
 /// (2⁻⁴⁰ of the step: far below any event tolerance).
 const MAX_DEPTH: usize = 40;
@@ -464,11 +481,20 @@ impl<const N: usize, S: System<N>, O: Observer<N> + ?Sized> Search<'_, '_, N, S,
             self.splits += 1;
             // Bisect: the sag bound shrinks as width², so this ends
             // quickly unless a guard grazes zero.
-            let tm = iv.ta + 0.5 * width;
-            let ym = self.dense().eval(tm);
+            let mut tm = iv.ta + 0.5 * width;
             let mut gm = [0.0; MAX_EVENTS];
+            let ym = self.dense().eval(tm);
             self.sys.guards(tm, &ym, &mut gm);
             self.guard_evals += 1;
+            // A guard exactly zero at the split would hide which side it
+            // goes on to (a dip that starts there and comes back up inside
+            // the half unseen): split a little earlier instead.
+            if (0..n_ev).any(|i| gm[i] == 0.0 && iv.ga[i] != 0.0 && iv.gb[i] != 0.0) {
+                tm = iv.ta + 0.5 * width * (1.0 - 1.0 / 1024.0);
+                let ym = self.dense().eval(tm);
+                self.sys.guards(tm, &ym, &mut gm);
+                self.guard_evals += 1;
+            }
             let left = Interval {
                 tb: tm,
                 gb: gm,

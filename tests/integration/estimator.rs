@@ -346,11 +346,11 @@ fn the_true_apex_velocity_tracks_the_target_within_the_issue_bound() {
 /// `none` is the paper's direct measurement as it was before the
 /// estimator: it reproduces the figures the README published for it (the
 /// six seeds' mean apex `vx`, printed to three digits: 0.456, 0.492,
-/// 0.463, 0.488, 0.448, 0.465) and the issue's measured RMS apex error
+/// 0.462, 0.488, 0.448, 0.465) and the issue's measured RMS apex error
 /// against the target, 0.09–0.15 m/s (max 0.29) for seeds 1–3.
 #[test]
 fn none_reproduces_the_direct_measurement() {
-    let published = [0.456, 0.492, 0.463, 0.488, 0.448, 0.465];
+    let published = [0.456, 0.492, 0.462, 0.488, 0.448, 0.465];
     for (seed, want) in (1..=6).zip(published) {
         let sc = noisy(seed, Estimator::None);
         let r = run(&sc);

@@ -138,9 +138,9 @@ fn harmonic_step_counts_pinned() {
         (PINNED_ACCEPTED, PINNED_REJECTED, PINNED_EVALS)
     );
 }
-const PINNED_ACCEPTED: usize = 223;
-const PINNED_REJECTED: usize = 1;
-const PINNED_EVALS: usize = 1346;
+const PINNED_ACCEPTED: usize = 222;
+const PINNED_REJECTED: usize = 0;
+const PINNED_EVALS: usize = 1335;
 
 /// On a smooth problem at a tight tolerance the higher orders pay: DOP853
 /// needs fewer evaluations than Verner 6(5), which needs fewer than DP5
@@ -345,12 +345,16 @@ fn double_crossing_inside_one_step() {
     for method in Method::ALL {
         let mut ig = integrator(method, 1e-10, 1e-12);
         let mut rec = Record::default();
+        // Steps of 0.05 from 0 (the solution is exact at any step): the
+        // step [0.45, 0.5] holds both crossings, and its first bisection
+        // lands on the first exactly.
         let out = ig
-            .solve(
+            .solve_from(
                 &Either,
                 0.0,
                 State::<1>::new(0.0),
                 span(1.0, 0.05),
+                Some(0.05),
                 &mut rec,
             )
             .unwrap();
