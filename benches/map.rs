@@ -1,6 +1,7 @@
 //! Benchmarks: one map evaluation, one orbit with its S2S Jacobians (by
 //! central differences and exact), the linearisation alone by each method, the
-//! 21 × 31 gain table, one controller tick and ten seconds of closed loop,
+//! 21 × 31 gain table, a chain of flight right-hand sides (the floor of
+//! a map's time), one controller tick and ten seconds of closed loop,
 //! at the default (`pogox`) parameters and tolerances; and on the rigid
 //! plant's closed-loop map (docs/model.md §12) one map evaluation, one orbit
 //! with its S2S and the 11 × 13 table of issue #11; and the robustness maps
@@ -14,8 +15,10 @@
 
 use slipsearch::controller::Controller;
 use slipsearch::integrate::Method;
+use slipsearch::integrate::{State, System};
 use slipsearch::model::map::ApexMap;
 use slipsearch::model::map::PoincareMap;
+use slipsearch::model::phases::{Flight, LegSwing, Phase};
 use slipsearch::params::Params;
 use slipsearch::robust::{basin, push};
 use slipsearch::robust::{BasinGrid, BasinJob, ClosedLoop, Direction, Limits, PushRequest};
@@ -151,6 +154,33 @@ fn main() {
                 orbit::solve(&mut map, black_box(REQUEST), Guess::NeutralPoint, &settings).unwrap();
             black_box(s2s::linearize(&mut map, &o, settings.fd).unwrap());
         });
+    }
+    if run("rhs_chain") {
+        // The floor under a map's time: 1000 flight right-hand sides in a
+        // dependent chain (each one's state from the last one's slope, as
+        // an explicit stage's is), on the descent's free branch of the
+        // nominal map; the median in µs per call is ns per evaluation.
+        let p = pogox();
+        let leg = LegSwing::descent(&p, APEX.z, 0.0, u, 0.0);
+        let mut y0 = State::<4>::zeros();
+        y0[1] = APEX.z;
+        y0[2] = APEX.xd;
+        let flight = Flight::new(&p, Phase::Descent, leg, H_D, 0.0).on_branch_at(0.0, &y0);
+        bench(
+            "rhs_chain (1000 evaluations; µs = ns each)",
+            1,
+            budget,
+            || {
+                let (mut t, mut y) = (0.0, y0);
+                let mut dy = State::<4>::zeros();
+                for _ in 0..1000 {
+                    flight.rhs(t, black_box(&y), &mut dy);
+                    y += dy * 1e-4;
+                    t += 1e-4;
+                }
+                black_box(y);
+            },
+        );
     }
     if run("tick") {
         // One tick of the embedded controller, over the measurements of a
