@@ -71,20 +71,23 @@ impl EventSpec {
 
     /// Whether a crossing in this direction could hide inside an interval
     /// of length `h` whose ends have guard values `a` and `b`, for a guard
-    /// with `|g''| ≤ curvature` there.
+    /// with `|g''| ≤ curvature` there. A dip below zero from positive ends
+    /// and a bump above zero from negative ones each hold one crossing of
+    /// either direction (down and back up, or up and back down), so every
+    /// direction searches both.
     #[inline]
     pub(crate) fn may_hide(&self, curvature: f64, a: f64, b: f64, h: f64) -> bool {
         if curvature <= 0.0 {
             return false;
         }
         let sag = curvature * h * h / 8.0;
-        let falling = a > 0.0 && b > 0.0 && a.min(b) <= sag;
-        let rising = a < 0.0 && b < 0.0 && -a.max(b) <= sag;
+        let bump = a < 0.0 && b < 0.0 && -a.max(b) <= sag;
         match self.direction {
-            Direction::Falling => falling,
-            Direction::Leaving => a >= 0.0 && b >= 0.0 && a.min(b) <= sag,
-            Direction::Rising => rising,
-            Direction::Either => falling || rising,
+            // A region `g ≥ 0` is left from zero too.
+            Direction::Leaving => (a >= 0.0 && b >= 0.0 && a.min(b) <= sag) || bump,
+            Direction::Falling | Direction::Rising | Direction::Either => {
+                (a > 0.0 && b > 0.0 && a.min(b) <= sag) || bump
+            }
         }
     }
 }

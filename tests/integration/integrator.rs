@@ -327,6 +327,67 @@ impl<const N: usize> Observer<N> for Record {
     }
 }
 
+/// A guard that watches one direction finds its crossing inside a dip
+/// from positive ends (`Rising`: the way back up) or a bump from negative
+/// ones (`Falling`: the way back down), though both ends are on one side.
+#[test]
+fn one_direction_guards_search_dips_and_bumps() {
+    const DOWN: f64 = 0.43;
+    const UP: f64 = 0.46;
+    struct OneWay(Direction, f64);
+    impl System<1> for OneWay {
+        fn rhs(&self, _t: f64, _y: &State<1>, dy: &mut State<1>) {
+            dy[0] = 1.0;
+        }
+        fn events(&self) -> &[EventSpec] {
+            const RISING: [EventSpec; 1] = [EventSpec::recorded(Direction::Rising).sampled(2.0)];
+            const FALLING: [EventSpec; 1] = [EventSpec::recorded(Direction::Falling).sampled(2.0)];
+            match self.0 {
+                Direction::Rising => &RISING,
+                _ => &FALLING,
+            }
+        }
+        fn guards(&self, t: f64, _y: &State<1>, g: &mut [f64; MAX_EVENTS]) {
+            g[0] = self.1 * (t - DOWN) * (t - UP);
+        }
+    }
+    for method in Method::ALL {
+        // `Rising` on the dip `(t − 0.43)(t − 0.46)`, `Falling` on the
+        // bump `−(t − 0.43)(t − 0.46)`: each crosses its way at 0.46 only.
+        for sys in [
+            OneWay(Direction::Rising, 1.0),
+            OneWay(Direction::Falling, -1.0),
+        ] {
+            let mut rec = Record::default();
+            // Steps of 0.1 from 0: [0.4, 0.5] holds the dip, its ends
+            // positive (negative for the bump).
+            integrator(method, 1e-10, 1e-12)
+                .solve_from(
+                    &sys,
+                    0.0,
+                    State::<1>::new(0.0),
+                    span(1.0, 0.1),
+                    Some(0.1),
+                    &mut rec,
+                )
+                .unwrap();
+            assert!(rec.steps.iter().any(|&(a, b)| a < DOWN && UP < b));
+            assert_eq!(
+                rec.events.len(),
+                1,
+                "{method} {:?}: {:?}",
+                sys.0,
+                rec.events
+            );
+            assert!(
+                (rec.events[0].1 - UP).abs() <= 1e-12,
+                "{method} {:?}",
+                sys.0
+            );
+        }
+    }
+}
+
 #[test]
 fn double_crossing_inside_one_step() {
     // Without the falling (terminal) guard: both crossings recorded.
