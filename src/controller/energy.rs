@@ -51,11 +51,17 @@ impl EnergyShaping {
         self.m * (0.5 * zd * zd + self.g_e * z)
     }
 
+    /// The energy error `η = E − E_d` (J) at `(z, zd)`.
+    #[inline]
+    pub fn eta(&self, z: f64, zd: f64) -> f64 {
+        self.energy(z, zd) - self.e_d
+    }
+
     /// The CLF constraint at `(z, zd)` with the leg (and thrust) at an angle
     /// whose cosine is `cos_theta`.
     #[inline]
     pub fn constraint(&self, z: f64, zd: f64, cos_theta: f64) -> ClfConstraint {
-        let eta = self.energy(z, zd) - self.e_d;
+        let eta = self.eta(z, zd);
         let f_eta = -self.f_min * zd;
         let g_eta = zd * cos_theta;
         ClfConstraint {
@@ -168,7 +174,7 @@ impl EnergyShaping {
             };
         }
         let f_free = (self.p * f_ref + c.a * c.b) / den;
-        let eta = self.energy(z, zd) - self.e_d;
+        let eta = self.eta(z, zd);
         let (eta_z, eta_zd) = (self.m * self.g_e, self.m * zd);
         let a_eta = 2.0 * zd * cos_theta;
         let b_eta = -2.0 * self.gamma * eta + 2.0 * self.f_min * zd;
@@ -239,7 +245,7 @@ mod tests {
         let (z, zd, c) = (0.954, 1.0, 1.0); // η ≈ −0.1 J
         let f = s.thrust(z, zd, c, 0.0);
         assert!(f > s.f_min && f < s.f_max, "{f}");
-        let eta = s.energy(z, zd) - s.e_d;
+        let eta = s.eta(z, zd);
         let de_dt = -s.f_min * zd + zd * c * f;
         let v_dot = 2.0 * eta * de_dt;
         assert!((v_dot + s.gamma * eta * eta).abs() < 1e-12 * (eta * eta));

@@ -373,14 +373,19 @@ impl Integrator {
                 *k = sys.curvature_over(i, t0, y0, t1, step.y_full);
             }
         }
-        let may_hide = |i: usize, ta: f64, tb: f64, ga: f64, gb: f64| {
-            self.opts.hidden_crossings
-                && specs[i].may_hide(sys.curvature(i, ta, tb).min(over[i]), ga, gb, tb - ta)
-        };
+        let hidden = self.opts.hidden_crossings;
         // The common case: no sign change and no room for a hidden one.
         if (0..n_ev).all(|i| {
             !specs[i].direction.crosses(g_prev[i], g_end[i])
-                && !may_hide(i, t0, t1, g_prev[i], g_end[i])
+                && !may_hide(
+                    hidden,
+                    sys,
+                    specs,
+                    &over,
+                    i,
+                    (t0, t1),
+                    (g_prev[i], g_end[i]),
+                )
         }) {
             g_prev[..n_ev].copy_from_slice(&g_end[..n_ev]);
             return None;
@@ -391,7 +396,7 @@ impl Integrator {
             step,
             observer,
             over,
-            hidden_crossings: self.opts.hidden_crossings,
+            hidden_crossings: hidden,
             event_tol: self.opts.event_tol,
             dense: None,
             splits: 0,
@@ -410,6 +415,23 @@ impl Integrator {
         }
         event
     }
+}
+
+/// Whether guard `i` of `sys` (specs `specs`) could cross and come back
+/// unseen over `(ta, tb)`, where it is `(ga, gb)`: within the smaller of
+/// its time-only bound and the step's state-dependent one, `over[i]`
+/// (never, with the search of hidden crossings off).
+#[inline]
+fn may_hide<const N: usize, S: System<N>>(
+    hidden_crossings: bool,
+    sys: &S,
+    specs: &[EventSpec],
+    over: &[f64; MAX_EVENTS],
+    i: usize,
+    (ta, tb): (f64, f64),
+    (ga, gb): (f64, f64),
+) -> bool {
+    hidden_crossings && specs[i].may_hide(sys.curvature(i, ta, tb).min(over[i]), ga, gb, tb - ta)
 }
 
 /// Most Euler probes of the initial-step estimate (each a right-hand-side
@@ -460,13 +482,16 @@ impl<const N: usize, S: System<N>, O: Observer<N> + ?Sized> Search<'_, '_, N, S,
     /// Whether guard `i` could cross and come back unseen between `ta` and
     /// `tb`, where it is `ga` and `gb`.
     fn may_hide(&self, i: usize, ta: f64, tb: f64, ga: f64, gb: f64) -> bool {
-        self.hidden_crossings
-            && self.specs[i].may_hide(
-                self.sys.curvature(i, ta, tb).min(self.over[i]),
-                ga,
-                gb,
-                tb - ta,
-            )
+        let (sys, specs) = (self.sys, self.specs);
+        may_hide(
+            self.hidden_crossings,
+            sys,
+            specs,
+            &self.over,
+            i,
+            (ta, tb),
+            (ga, gb),
+        )
     }
 
     /// Searches `iv`, `depth` bisections deep: reports its non-terminal

@@ -205,7 +205,7 @@ mod tests {
                     let z = 0.5 + 0.02 * f64::from(i);
                     let zd = -4.0 + 0.2 * f64::from(j);
                     let free = e.unclamped_thrust(z, zd, c, e.f_min);
-                    let eta = e.energy(z, zd) - e.e_d;
+                    let eta = e.eta(z, zd);
                     let gmax = guard(&e, Bound::Max, eta, zd, c);
                     let gmin = guard(&e, Bound::Min, eta, zd, c);
                     // Only where the sign is clear of rounding.
@@ -248,7 +248,7 @@ mod tests {
                 [f * c / e.m - p.g, y[0], y[0] * (f * c - e.f_min)]
             };
             let axpy = |y: [f64; 3], a: f64, k: [f64; 3]| [0, 1, 2].map(|i| y[i] + a * k[i]);
-            let (mut y, mut t) = ([0.0, 1.1, e.energy(1.1, 0.0) - e.e_d], 0.0);
+            let (mut y, mut t) = ([0.0, 1.1, e.eta(1.1, 0.0)], 0.0);
             let mut samples = Vec::new();
             while t < 0.35 {
                 let (sn, c) = leg.sin_cos(t);

@@ -399,7 +399,7 @@ impl<const M: usize> System<M> for Flight {
             let (s, c) = self.leg.sin_cos(t);
             held::Sample {
                 zd: y[ix::ZD],
-                eta: e.energy(y[ix::Z], y[ix::ZD]) - e.e_d,
+                eta: e.eta(y[ix::Z], y[ix::ZD]),
                 c,
                 s,
                 rate: self.leg.rate(t),
@@ -423,14 +423,8 @@ impl<const M: usize> System<M> for Flight {
                     let free = e.unclamped_thrust(z, zd, c, e.f_min);
                     (free - e.f_min, e.f_max - free)
                 }
-                ThrustBranch::AtMin => (
-                    held::guard(e, held::Bound::Min, e.energy(z, zd) - e.e_d, zd, c),
-                    1.0,
-                ),
-                ThrustBranch::AtMax => (
-                    1.0,
-                    held::guard(e, held::Bound::Max, e.energy(z, zd) - e.e_d, zd, c),
-                ),
+                ThrustBranch::AtMin => (held::guard(e, held::Bound::Min, e.eta(z, zd), zd, c), 1.0),
+                ThrustBranch::AtMax => (1.0, held::guard(e, held::Bound::Max, e.eta(z, zd), zd, c)),
                 ThrustBranch::Clamped => (1.0, 1.0),
             };
         }
