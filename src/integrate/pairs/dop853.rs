@@ -5,7 +5,7 @@
 
 use std::cell::Cell;
 
-use super::{combine, stages, Pair, Tol, Trial};
+use super::{combine, unrolled_stages, Pair, Tol, Trial};
 use crate::integrate::control::ControlSettings;
 use crate::integrate::dense::Dense;
 use crate::integrate::system::{State, System};
@@ -34,7 +34,16 @@ impl<const N: usize> Pair<N> for Dop853 {
     ) -> Trial<N, [State<N>; STAGES]> {
         let mut k = [State::<N>::zeros(); STAGES];
         k[0] = *f;
-        stages(sys, t, y, h, (&C[1..], &A[1..]), &mut k, 1);
+        unrolled_stages!(
+            sys,
+            t,
+            y,
+            h,
+            (C, A),
+            k,
+            0,
+            [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]
+        );
         // The update's slope Σ B k, kept for the 3rd-order estimate.
         let slope = combine(&B, &k);
         let mut y1 = State::<N>::zeros();
@@ -92,7 +101,7 @@ impl<const N: usize> Pair<N> for Dop853 {
         let mut k = [State::<N>::zeros(); 16];
         k[..STAGES].copy_from_slice(k12);
         k[STAGES] = *f1;
-        stages(sys, t0, y0, h, (&C_EXTRA, &A_EXTRA), &mut k, STAGES + 1);
+        unrolled_stages!(sys, t0, y0, h, (C_EXTRA, A_EXTRA), k, STAGES + 1, [0, 1, 2]);
         evals.set(evals.get() + 3);
         let mut d = Dense::hermite(t0, h, 8);
         let r = &mut d.r;

@@ -119,22 +119,19 @@ pub(super) fn stage<const N: usize, const W: usize, S: System<N>>(
 }
 
 /// The explicit stages `k[first + m] = f(t + c[m] h, y + h Σ_j a[m][j] k[j])`
-/// for the rows `m` of `a`, each over the stages before it.
-#[inline(always)]
-pub(super) fn stages<const N: usize, const W: usize, S: System<N>>(
-    sys: &S,
-    t: f64,
-    y: &State<N>,
-    h: f64,
-    (c, a): (&[f64], &[[f64; W]]),
-    k: &mut [State<N>],
-    first: usize,
-) {
-    for (m, row) in a.iter().enumerate() {
-        let (done, rest) = k.split_at_mut(first + m);
-        stage(sys, t, y, h, c[m], row, done, &mut rest[0]);
-    }
+/// for the listed rows `m` of `(c, a)`, each over the stages before it,
+/// written out one by one: each row is then a constant where it is summed,
+/// so its zero weights and the loop over the stages fold away (a loop over
+/// the rows kept them as data: 12 % of `dop853`'s instructions).
+macro_rules! unrolled_stages {
+    ($sys:expr, $t:expr, $y:expr, $h:expr, ($c:expr, $a:expr), $k:expr, $first:expr, [$($m:literal),*]) => {
+        $({
+            let (done, rest) = $k.split_at_mut($first + $m);
+            $crate::integrate::pairs::stage($sys, $t, $y, $h, $c[$m], &$a[$m], done, &mut rest[0]);
+        })*
+    };
 }
+pub(super) use unrolled_stages;
 
 /// `Σ_j w[j] k[j]` over the stages `k` (at most `W` of them), skipping zero
 /// weights. The stages are the outer loop, so that each weight is tested

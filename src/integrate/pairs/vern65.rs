@@ -4,7 +4,7 @@
 
 use std::cell::Cell;
 
-use super::{combine, stages, Pair, Tol, Trial};
+use super::{combine, unrolled_stages, Pair, Tol, Trial};
 use crate::integrate::control::ControlSettings;
 use crate::integrate::dense::Dense;
 use crate::integrate::system::{State, System};
@@ -33,15 +33,7 @@ impl<const N: usize> Pair<N> for Vern65 {
         let mut k = [State::<N>::zeros(); STAGES];
         k[0] = *f;
         // Stages 2 to 8; the ninth is at y1 itself.
-        stages(
-            sys,
-            t,
-            y,
-            h,
-            (&C[1..STAGES - 1], &A[1..STAGES - 1]),
-            &mut k,
-            1,
-        );
+        unrolled_stages!(sys, t, y, h, (C, A), k, 0, [1, 2, 3, 4, 5, 6, 7]);
         let slope = combine(&B, &k[..STAGES - 1]);
         let mut y1 = State::<N>::zeros();
         for n in 0..N {
@@ -86,7 +78,7 @@ impl<const N: usize> Pair<N> for Vern65 {
     ) -> Dense<N> {
         let mut k = [State::<N>::zeros(); 12];
         k[..STAGES].copy_from_slice(k9);
-        stages(sys, t0, y0, h, (&C_EXTRA, &A_EXTRA), &mut k, STAGES);
+        unrolled_stages!(sys, t0, y0, h, (C_EXTRA, A_EXTRA), k, STAGES, [0, 1, 2]);
         evals.set(evals.get() + 3);
         let mut d = Dense::power(t0, h, DEG + 1);
         let r = &mut d.r;
