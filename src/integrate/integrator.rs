@@ -203,7 +203,7 @@ impl Integrator {
             steps += 1;
             let t1 = if landing { target } else { t + h };
             let mut evals = 0;
-            let f1 = P::end_slope(sys, t + h, &trial, &mut evals);
+            let (f1, g1) = P::end_slope(sys, t + h, &trial, &mut evals);
             let y1 = trial.y1;
             let interp = Accepted::<P, N, S> {
                 sys,
@@ -225,7 +225,10 @@ impl Integrator {
                 t_end: t1,
                 y_end: &y1,
             };
-            let event = self.locate_events(sys, &y, &step, &mut g_prev, observer);
+            // The guards at the step's end came with its slope, unless the
+            // step landed on a target that `t + h` misses by a rounding.
+            let g_end = (t1 == t + h).then_some(g1);
+            let event = self.locate_events(sys, &y, &step, g_end, &mut g_prev, observer);
             if let Some((index, te, ye)) = event {
                 // The observer sees the step up to the event only.
                 observer.step(&Step {
@@ -343,13 +346,15 @@ impl Integrator {
     /// hidden between two samples (all guards are evaluated together
     /// anyway), reports the
     /// non-terminal events to `observer` in time order and returns the first
-    /// terminal event, if any, with its time and state. Updates `g_prev` to
-    /// the guard values at the end of the step.
+    /// terminal event, if any, with its time and state. `g1` are the guards
+    /// at the step's end if known. Updates `g_prev` to the guard values at
+    /// the end of the step.
     fn locate_events<const N: usize, S, O>(
         &mut self,
         sys: &S,
         y0: &State<N>,
         step: &Step<'_, N>,
+        g1: Option<[f64; MAX_EVENTS]>,
         g_prev: &mut [f64; MAX_EVENTS],
         observer: &mut O,
     ) -> Option<(usize, f64, State<N>)>
@@ -363,8 +368,11 @@ impl Integrator {
             return None;
         }
         let (t0, t1) = (step.t0, step.t_full);
-        let mut g_end = [0.0; MAX_EVENTS];
-        sys.guards(t1, step.y_full, &mut g_end);
+        let g_end = g1.unwrap_or_else(|| {
+            let mut g = [0.0; MAX_EVENTS];
+            sys.guards(t1, step.y_full, &mut g);
+            g
+        });
         self.stats.guard_evals += 1;
         // The state-dependent bounds over the whole step, once.
         let mut over = [f64::INFINITY; MAX_EVENTS];

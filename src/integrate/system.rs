@@ -27,6 +27,17 @@ pub trait System<const N: usize> {
     /// [`EventSpec`].
     fn guards(&self, _t: f64, _y: &State<N>, _g: &mut [f64; MAX_EVENTS]) {}
 
+    /// [`System::rhs`] and [`System::guards`] at one point: the slope at the
+    /// end of a step, where the event search needs the guards too. A system
+    /// whose guards share work with its right-hand side (a leg angle's
+    /// sine and cosine, a thrust, a leg length) does it once; the results
+    /// must be those of the two calls.
+    #[inline]
+    fn rhs_and_guards(&self, t: f64, y: &State<N>, dy: &mut State<N>, g: &mut [f64; MAX_EVENTS]) {
+        self.rhs(t, y, dy);
+        self.guards(t, y, g);
+    }
+
     /// A bound on `|g''|` of guard `index` over `[ta, tb]`, for the search of
     /// crossings hidden inside a step; by default the event's fixed
     /// [`EventSpec::curvature`]. A system whose guard is curved only part of

@@ -341,10 +341,11 @@ fn quadratures<const M: usize>(
     }
 }
 
-impl<const M: usize> System<M> for Flight {
+impl Flight {
+    /// The right-hand side with the leg's sine and cosine `(s, c)` at the
+    /// point; returns the thrust it integrated (N).
     #[inline]
-    fn rhs(&self, t: f64, y: &State<M>, dy: &mut State<M>) {
-        let (s, c) = self.leg.sin_cos(t);
+    fn rhs_with<const M: usize>(&self, (s, c): (f64, f64), y: &State<M>, dy: &mut State<M>) -> f64 {
         let (xd, zd) = (y[ix::XD], y[ix::ZD]);
         let f = self.branch_thrust(y[ix::Z], zd, c);
         dy[ix::X] = xd;
@@ -353,6 +354,53 @@ impl<const M: usize> System<M> for Flight {
         dy[ix::XD] = -a * s;
         dy[ix::ZD] = a * c - self.g;
         quadratures(dy, f, f * (c * zd - s * xd), 0.0);
+        f
+    }
+
+    /// The guards with the leg's cosine `c` at the point and, on `Free`,
+    /// the minimiser there if it is known (`free`).
+    #[inline]
+    fn guards_with<const M: usize>(
+        &self,
+        c: f64,
+        free: Option<f64>,
+        y: &State<M>,
+        g: &mut [f64; MAX_EVENTS],
+    ) {
+        g[TRANSITION] = match self.phase {
+            Phase::Ascent => y[ix::ZD],
+            _ => y[ix::Z] - self.l0 * c - self.z_g,
+        };
+        if self.n_events() > 1 {
+            let e = &self.energy;
+            let (z, zd) = (y[ix::Z], y[ix::ZD]);
+            (g[SWITCH_MIN], g[SWITCH_MAX]) = match self.branch {
+                ThrustBranch::Free => {
+                    let free = free.unwrap_or_else(|| e.unclamped_thrust(z, zd, c, e.f_min));
+                    (free - e.f_min, e.f_max - free)
+                }
+                ThrustBranch::AtMin => (held::guard(e, held::Bound::Min, e.eta(z, zd), zd, c), 1.0),
+                ThrustBranch::AtMax => (1.0, held::guard(e, held::Bound::Max, e.eta(z, zd), zd, c)),
+                ThrustBranch::Clamped => (1.0, 1.0),
+            };
+        }
+    }
+}
+
+impl<const M: usize> System<M> for Flight {
+    #[inline]
+    fn rhs(&self, t: f64, y: &State<M>, dy: &mut State<M>) {
+        self.rhs_with(self.leg.sin_cos(t), y, dy);
+    }
+
+    /// One `sin_cos` of the leg for both, and on `Free` the thrust the
+    /// slope integrated is the minimiser the switch guards compare.
+    #[inline]
+    fn rhs_and_guards(&self, t: f64, y: &State<M>, dy: &mut State<M>, g: &mut [f64; MAX_EVENTS]) {
+        let (s, c) = self.leg.sin_cos(t);
+        let f = self.rhs_with((s, c), y, dy);
+        let free = (self.branch == ThrustBranch::Free).then_some(f);
+        self.guards_with(c, free, y, g);
     }
 
     fn events(&self) -> &[EventSpec] {
@@ -411,23 +459,7 @@ impl<const M: usize> System<M> for Flight {
     #[inline]
     fn guards(&self, t: f64, y: &State<M>, g: &mut [f64; MAX_EVENTS]) {
         let (_, c) = self.leg.sin_cos(t);
-        g[TRANSITION] = match self.phase {
-            Phase::Ascent => y[ix::ZD],
-            _ => y[ix::Z] - self.l0 * c - self.z_g,
-        };
-        if self.n_events() > 1 {
-            let e = &self.energy;
-            let (z, zd) = (y[ix::Z], y[ix::ZD]);
-            (g[SWITCH_MIN], g[SWITCH_MAX]) = match self.branch {
-                ThrustBranch::Free => {
-                    let free = e.unclamped_thrust(z, zd, c, e.f_min);
-                    (free - e.f_min, e.f_max - free)
-                }
-                ThrustBranch::AtMin => (held::guard(e, held::Bound::Min, e.eta(z, zd), zd, c), 1.0),
-                ThrustBranch::AtMax => (1.0, held::guard(e, held::Bound::Max, e.eta(z, zd), zd, c)),
-                ThrustBranch::Clamped => (1.0, 1.0),
-            };
-        }
+        self.guards_with(c, None, y, g);
     }
 }
 
@@ -508,10 +540,10 @@ impl Stance {
     }
 }
 
-impl<const M: usize> System<M> for Stance {
+impl Stance {
+    /// The right-hand side with the leg `leg` of the state `y`.
     #[inline]
-    fn rhs(&self, _t: f64, y: &State<M>, dy: &mut State<M>) {
-        let leg = self.leg(y);
+    fn rhs_with<const M: usize>(&self, leg: &LegState, y: &State<M>, dy: &mut State<M>) {
         let a = (leg.force + self.f_min) * self.inv_m;
         dy[ix::X] = y[ix::XD];
         dy[ix::Z] = y[ix::ZD];
@@ -525,15 +557,90 @@ impl<const M: usize> System<M> for Stance {
         );
     }
 
+    /// The guards with the leg `leg` of the state `y`.
+    #[inline]
+    fn guards_with<const M: usize>(&self, leg: &LegState, y: &State<M>, g: &mut [f64; MAX_EVENTS]) {
+        g[TRANSITION] = leg.force;
+        g[GROUND] = y[ix::Z] - self.foot[1];
+        g[PEAK_COMPRESSION] = leg.rate;
+    }
+}
+
+impl<const M: usize> System<M> for Stance {
+    #[inline]
+    fn rhs(&self, _t: f64, y: &State<M>, dy: &mut State<M>) {
+        self.rhs_with(&self.leg(y), y, dy);
+    }
+
     fn events(&self) -> &[EventSpec] {
         &STANCE_EVENTS
     }
 
     #[inline]
     fn guards(&self, _t: f64, y: &State<M>, g: &mut [f64; MAX_EVENTS]) {
+        self.guards_with(&self.leg(y), y, g);
+    }
+
+    /// One leg length, direction and rate (a square root and a division)
+    /// for both.
+    #[inline]
+    fn rhs_and_guards(&self, _t: f64, y: &State<M>, dy: &mut State<M>, g: &mut [f64; MAX_EVENTS]) {
         let leg = self.leg(y);
-        g[TRANSITION] = leg.force;
-        g[GROUND] = y[ix::Z] - self.foot[1];
-        g[PEAK_COMPRESSION] = leg.rate;
+        self.rhs_with(&leg, y, dy);
+        self.guards_with(&leg, y, g);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `rhs_and_guards` shares the leg's `sin_cos`, the thrust and the
+    /// stance leg between the slope and the guards: it must give exactly
+    /// the two calls' values, on every thrust branch of both flights and in
+    /// stance, with and without the quadratures.
+    #[test]
+    fn rhs_and_guards_are_the_two_calls_bit_for_bit() {
+        fn check<const M: usize, S: System<M>>(sys: &S, t: f64, y: &State<M>) {
+            let (mut dy, mut dy2) = (State::<M>::zeros(), State::<M>::zeros());
+            let (mut g, mut g2) = ([0.0; MAX_EVENTS], [0.0; MAX_EVENTS]);
+            sys.rhs(t, y, &mut dy);
+            sys.guards(t, y, &mut g);
+            sys.rhs_and_guards(t, y, &mut dy2, &mut g2);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                bits(dy.as_slice()),
+                bits(dy2.as_slice()),
+                "slope at t = {t}"
+            );
+            assert_eq!(bits(&g), bits(&g2), "guards at t = {t}");
+        }
+        let p = Params::pogox();
+        let mut y = State::<N>::zeros();
+        // Below, at and above the energy of h_d = 1.1 m, rising and falling,
+        // mid-swing and after it.
+        for (z, zd) in [(0.9, -2.0), (1.05, 1.5), (1.3, -0.4), (0.6, 3.1)] {
+            (y[ix::X], y[ix::Z], y[ix::XD], y[ix::ZD]) = (0.2, z, 0.7, zd);
+            for phase in [Phase::Descent, Phase::Ascent] {
+                let leg = LegSwing::descent(&p, 1.2, 0.0, 0.15, 0.0);
+                let flight = Flight::new(&p, phase, leg, 1.1, 0.0);
+                for branch in [
+                    ThrustBranch::Free,
+                    ThrustBranch::AtMin,
+                    ThrustBranch::AtMax,
+                    ThrustBranch::Clamped,
+                ] {
+                    let on = Flight { branch, ..flight };
+                    for t in [0.05, 0.2, 0.6] {
+                        check(&on, t, &y);
+                        check(&on, t, &y.fixed_rows::<N_MECHANICS>(0).into_owned());
+                    }
+                }
+            }
+            let stance = Stance::new(&p, [0.25, 0.0]);
+            (y[ix::Z], y[ix::ZD]) = (0.3, zd);
+            check(&stance, 0.0, &y);
+            check(&stance, 0.0, &y.fixed_rows::<N_MECHANICS>(0).into_owned());
+        }
     }
 }

@@ -8,7 +8,7 @@ use std::cell::Cell;
 use super::{combine, unrolled_stages, Pair, Tol, Trial};
 use crate::integrate::control::ControlSettings;
 use crate::integrate::dense::Dense;
-use crate::integrate::system::{State, System};
+use crate::integrate::system::{State, System, MAX_EVENTS};
 use crate::integrate::tableau::dop853::*;
 
 /// The Dormand–Prince 8(5,3) pair.
@@ -69,6 +69,7 @@ impl<const N: usize> Pair<N> for Dop853 {
             y1,
             err: h.abs() * e5 * (1.0 / (tol.n_err as f64 * deno)).sqrt(),
             stages: k,
+            g1: [0.0; MAX_EVENTS],
         }
     }
 
@@ -78,11 +79,12 @@ impl<const N: usize> Pair<N> for Dop853 {
         t1: f64,
         trial: &Trial<N, [State<N>; STAGES]>,
         evals: &mut usize,
-    ) -> State<N> {
+    ) -> (State<N>, [f64; MAX_EVENTS]) {
         let mut f1 = State::<N>::zeros();
-        sys.rhs(t1, &trial.y1, &mut f1);
+        let mut g1 = [0.0; MAX_EVENTS];
+        sys.rhs_and_guards(t1, &trial.y1, &mut f1, &mut g1);
         *evals += 1;
-        f1
+        (f1, g1)
     }
 
     /// `CONTD8`: `r0 + σ (r1 + (1 − σ) (r2 + σ (r3 + (1 − σ) (r4 + σ (r5

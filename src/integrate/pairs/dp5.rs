@@ -7,7 +7,7 @@ use std::cell::Cell;
 use super::{Pair, Tol, Trial};
 use crate::integrate::control::ControlSettings;
 use crate::integrate::dense::Dense;
-use crate::integrate::system::{State, System};
+use crate::integrate::system::{State, System, MAX_EVENTS};
 use crate::integrate::tableau::dp5::*;
 
 /// The Dormand–Prince 5(4) pair.
@@ -66,7 +66,8 @@ impl<const N: usize> Pair<N> for Dp5 {
             y1[i] = y[i]
                 + h * (A71 * k1[i] + A73 * k[1][i] + A74 * k[2][i] + A75 * k[3][i] + A76 * k[4][i]);
         }
-        sys.rhs(t + h, &y1, &mut k[5]);
+        let mut g1 = [0.0; MAX_EVENTS];
+        sys.rhs_and_guards(t + h, &y1, &mut k[5], &mut g1);
         let mut sum = 0.0;
         for i in 0..tol.n_err {
             let e = h
@@ -83,6 +84,7 @@ impl<const N: usize> Pair<N> for Dp5 {
             y1,
             err: (sum / tol.n_err as f64).sqrt(),
             stages: k,
+            g1,
         }
     }
 
@@ -92,8 +94,8 @@ impl<const N: usize> Pair<N> for Dp5 {
         _t1: f64,
         trial: &Trial<N, [State<N>; 6]>,
         _evals: &mut usize,
-    ) -> State<N> {
-        trial.stages[5]
+    ) -> (State<N>, [f64; MAX_EVENTS]) {
+        (trial.stages[5], trial.g1)
     }
 
     /// Hairer's `CONTD5`: `r0 + σ (r1 + (1 − σ) (r2 + σ (r3 + (1 − σ) r4)))`.

@@ -8,7 +8,7 @@ use std::cell::Cell;
 
 use super::control::ControlSettings;
 use super::dense::Dense;
-use super::system::{State, System};
+use super::system::{State, System, MAX_EVENTS};
 
 mod dop853;
 mod dp5;
@@ -47,6 +47,9 @@ pub(crate) struct Trial<const N: usize, K> {
     pub err: f64,
     /// The stages, for the end slope and the dense output.
     pub stages: K,
+    /// The guards at `(t + h, y1)`, where the pair's last stage is the
+    /// slope there (FSAL); otherwise [`Pair::end_slope`] gives them.
+    pub g1: [f64; MAX_EVENTS],
 }
 
 /// An embedded Runge–Kutta pair.
@@ -70,15 +73,15 @@ pub(crate) trait Pair<const N: usize> {
         tol: &Tol,
     ) -> Trial<N, Self::Stages>;
 
-    /// The slope at the end of an accepted step, `f(t + h, y1)`; counts in
-    /// `evals` the evaluations it needed (none for a pair whose last stage
-    /// is that slope).
+    /// The slope at the end of an accepted step, `f(t + h, y1)`, and the
+    /// guards there; counts in `evals` the evaluations it needed (none for
+    /// a pair whose last stage is that slope).
     fn end_slope<S: System<N>>(
         sys: &S,
         t1: f64,
         trial: &Trial<N, Self::Stages>,
         evals: &mut usize,
-    ) -> State<N>;
+    ) -> (State<N>, [f64; MAX_EVENTS]);
 
     /// The dense output of an accepted step; counts in `evals` the
     /// evaluations its extra stages needed.

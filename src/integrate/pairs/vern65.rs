@@ -7,7 +7,7 @@ use std::cell::Cell;
 use super::{combine, unrolled_stages, Pair, Tol, Trial};
 use crate::integrate::control::ControlSettings;
 use crate::integrate::dense::Dense;
-use crate::integrate::system::{State, System};
+use crate::integrate::system::{State, System, MAX_EVENTS};
 use crate::integrate::tableau::vern65::*;
 
 /// Verner's 6(5) pair.
@@ -39,7 +39,8 @@ impl<const N: usize> Pair<N> for Vern65 {
         for n in 0..N {
             y1[n] = y[n] + h * slope[n];
         }
-        sys.rhs(t + h, &y1, &mut k[STAGES - 1]);
+        let mut g1 = [0.0; MAX_EVENTS];
+        sys.rhs_and_guards(t + h, &y1, &mut k[STAGES - 1], &mut g1);
         let e = combine(&E, &k);
         let mut sum = 0.0;
         for n in 0..tol.n_err {
@@ -50,6 +51,7 @@ impl<const N: usize> Pair<N> for Vern65 {
             y1,
             err: (sum / tol.n_err as f64).sqrt(),
             stages: k,
+            g1,
         }
     }
 
@@ -59,8 +61,8 @@ impl<const N: usize> Pair<N> for Vern65 {
         _t1: f64,
         trial: &Trial<N, [State<N>; STAGES]>,
         _evals: &mut usize,
-    ) -> State<N> {
-        trial.stages[STAGES - 1]
+    ) -> (State<N>, [f64; MAX_EVENTS]) {
+        (trial.stages[STAGES - 1], trial.g1)
     }
 
     /// `y0 + σ (q1 + σ (q2 + … + σ q6))`, `q_p = h Σ_i BI[i][p − 1] k_i`,
