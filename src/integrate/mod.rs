@@ -37,4 +37,6 @@ pub use integrator::Integrator;
 pub use method::{Method, UnknownMethod};
 pub use options::Options;
 pub use outcome::{IntegrateError, Outcome, Span, Stats, Stop};
+#[cfg(test)]
+pub(crate) use system::assert_rhs_and_guards_are_the_two_calls;
 pub use system::{Observer, State, System, MAX_EVENTS};

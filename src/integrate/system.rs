@@ -72,3 +72,27 @@ pub trait Observer<const N: usize> {
 
 /// The observer that ignores everything.
 impl<const N: usize> Observer<N> for () {}
+
+/// Asserts that [`System::rhs_and_guards`] of `sys` at `(t, y)` gives
+/// exactly the values of [`System::rhs`] and [`System::guards`], bit for
+/// bit (for the systems that share work between them).
+#[cfg(test)]
+#[track_caller]
+pub(crate) fn assert_rhs_and_guards_are_the_two_calls<const N: usize, S: System<N>>(
+    sys: &S,
+    t: f64,
+    y: &State<N>,
+) {
+    let (mut dy, mut dy2) = (State::<N>::zeros(), State::<N>::zeros());
+    let (mut g, mut g2) = ([0.0; MAX_EVENTS], [0.0; MAX_EVENTS]);
+    sys.rhs(t, y, &mut dy);
+    sys.guards(t, y, &mut g);
+    sys.rhs_and_guards(t, y, &mut dy2, &mut g2);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(
+        bits(dy.as_slice()),
+        bits(dy2.as_slice()),
+        "slope at t = {t}"
+    );
+    assert_eq!(bits(&g), bits(&g2), "guards at t = {t}");
+}

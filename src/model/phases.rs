@@ -360,7 +360,7 @@ impl Flight {
     /// The guards with the leg's cosine `c` at the point and, on `Free`,
     /// the minimiser there if it is known (`free`).
     #[inline]
-    fn guards_with<const M: usize>(
+    pub(crate) fn guards_with<const M: usize>(
         &self,
         c: f64,
         free: Option<f64>,
@@ -559,7 +559,12 @@ impl Stance {
 
     /// The guards with the leg `leg` of the state `y`.
     #[inline]
-    fn guards_with<const M: usize>(&self, leg: &LegState, y: &State<M>, g: &mut [f64; MAX_EVENTS]) {
+    pub(crate) fn guards_with<const M: usize>(
+        &self,
+        leg: &LegState,
+        y: &State<M>,
+        g: &mut [f64; MAX_EVENTS],
+    ) {
         g[TRANSITION] = leg.force;
         g[GROUND] = y[ix::Z] - self.foot[1];
         g[PEAK_COMPRESSION] = leg.rate;
@@ -591,9 +596,38 @@ impl<const M: usize> System<M> for Stance {
     }
 }
 
+/// Heights and vertical velocities (m, m/s) below, at and above the energy
+/// of `h_d = 1.1 m`, rising and falling, for tests of the right-hand sides.
+#[cfg(test)]
+pub(crate) const SAMPLE_STATES: [(f64, f64); 4] =
+    [(0.9, -2.0), (1.05, 1.5), (1.3, -0.4), (0.6, 3.1)];
+
+/// Both flights of the `pogox` model towards 1.1 m, mid-swing until 0.54 s,
+/// on every thrust branch, for tests of the right-hand sides.
+#[cfg(test)]
+pub(crate) fn sample_flights(p: &Params) -> Vec<Flight> {
+    let leg = LegSwing::descent(p, 1.2, 0.0, 0.15, 0.0);
+    let mut out = Vec::new();
+    for phase in [Phase::Descent, Phase::Ascent] {
+        for branch in [
+            ThrustBranch::Free,
+            ThrustBranch::AtMin,
+            ThrustBranch::AtMax,
+            ThrustBranch::Clamped,
+        ] {
+            out.push(Flight {
+                branch,
+                ..Flight::new(p, phase, leg, 1.1, 0.0)
+            });
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::integrate::assert_rhs_and_guards_are_the_two_calls;
 
     /// `rhs_and_guards` shares the leg's `sin_cos`, the thrust and the
     /// stance leg between the slope and the guards: it must give exactly
@@ -601,46 +635,25 @@ mod tests {
     /// stance, with and without the quadratures.
     #[test]
     fn rhs_and_guards_are_the_two_calls_bit_for_bit() {
-        fn check<const M: usize, S: System<M>>(sys: &S, t: f64, y: &State<M>) {
-            let (mut dy, mut dy2) = (State::<M>::zeros(), State::<M>::zeros());
-            let (mut g, mut g2) = ([0.0; MAX_EVENTS], [0.0; MAX_EVENTS]);
-            sys.rhs(t, y, &mut dy);
-            sys.guards(t, y, &mut g);
-            sys.rhs_and_guards(t, y, &mut dy2, &mut g2);
-            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert_eq!(
-                bits(dy.as_slice()),
-                bits(dy2.as_slice()),
-                "slope at t = {t}"
-            );
-            assert_eq!(bits(&g), bits(&g2), "guards at t = {t}");
-        }
         let p = Params::pogox();
         let mut y = State::<N>::zeros();
-        // Below, at and above the energy of h_d = 1.1 m, rising and falling,
-        // mid-swing and after it.
-        for (z, zd) in [(0.9, -2.0), (1.05, 1.5), (1.3, -0.4), (0.6, 3.1)] {
+        for (z, zd) in SAMPLE_STATES {
             (y[ix::X], y[ix::Z], y[ix::XD], y[ix::ZD]) = (0.2, z, 0.7, zd);
-            for phase in [Phase::Descent, Phase::Ascent] {
-                let leg = LegSwing::descent(&p, 1.2, 0.0, 0.15, 0.0);
-                let flight = Flight::new(&p, phase, leg, 1.1, 0.0);
-                for branch in [
-                    ThrustBranch::Free,
-                    ThrustBranch::AtMin,
-                    ThrustBranch::AtMax,
-                    ThrustBranch::Clamped,
-                ] {
-                    let on = Flight { branch, ..flight };
-                    for t in [0.05, 0.2, 0.6] {
-                        check(&on, t, &y);
-                        check(&on, t, &y.fixed_rows::<N_MECHANICS>(0).into_owned());
-                    }
+            for on in sample_flights(&p) {
+                for t in [0.05, 0.2, 0.6] {
+                    assert_rhs_and_guards_are_the_two_calls(&on, t, &y);
+                    let mechanics = y.fixed_rows::<N_MECHANICS>(0).into_owned();
+                    assert_rhs_and_guards_are_the_two_calls(&on, t, &mechanics);
                 }
             }
             let stance = Stance::new(&p, [0.25, 0.0]);
             (y[ix::Z], y[ix::ZD]) = (0.3, zd);
-            check(&stance, 0.0, &y);
-            check(&stance, 0.0, &y.fixed_rows::<N_MECHANICS>(0).into_owned());
+            assert_rhs_and_guards_are_the_two_calls(&stance, 0.0, &y);
+            assert_rhs_and_guards_are_the_two_calls(
+                &stance,
+                0.0,
+                &y.fixed_rows::<N_MECHANICS>(0).into_owned(),
+            );
         }
     }
 }

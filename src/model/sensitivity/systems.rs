@@ -13,7 +13,7 @@
 use crate::controller::energy::ThrustPartials;
 use crate::controller::swing::LegSwing;
 use crate::integrate::{EventSpec, State, System, MAX_EVENTS};
-use crate::model::phases::{ix, Flight, Stance, ThrustBranch};
+use crate::model::phases::{ix, Flight, LegState, Stance, ThrustBranch};
 use crate::model::switching::Branched;
 use crate::params::Params;
 
@@ -152,10 +152,17 @@ impl Branched<NV> for FlightVar {
     }
 }
 
-impl System<NV> for FlightVar {
+impl FlightVar {
+    /// The right-hand side with the leg's `(sin, cos)` and the branch's
+    /// thrust with its gradient `tp` at `(t, y)`.
     #[inline]
-    fn rhs(&self, t: f64, y: &State<NV>, dy: &mut State<NV>) {
-        let (s, c, tp) = self.thrust(t, y);
+    fn rhs_with(
+        &self,
+        (s, c, tp): (f64, f64, ThrustPartials),
+        t: f64,
+        y: &State<NV>,
+        dy: &mut State<NV>,
+    ) {
         let a = tp.f * self.inv_m;
         dy[ix::X] = y[ix::XD];
         dy[ix::Z] = y[ix::ZD];
@@ -175,6 +182,23 @@ impl System<NV> for FlightVar {
             dy[phi(2, j)] = -s * dfm + dxd_dth * thp;
             dy[phi(3, j)] = c * dfm + dzd_dth * thp;
         }
+    }
+}
+
+impl System<NV> for FlightVar {
+    #[inline]
+    fn rhs(&self, t: f64, y: &State<NV>, dy: &mut State<NV>) {
+        self.rhs_with(self.thrust(t, y), t, y, dy);
+    }
+
+    /// As `Flight`'s: one `sin_cos`, and on `Free` the thrust is the
+    /// minimiser the switch guards compare.
+    #[inline]
+    fn rhs_and_guards(&self, t: f64, y: &State<NV>, dy: &mut State<NV>, g: &mut [f64; MAX_EVENTS]) {
+        let (s, c, tp) = self.thrust(t, y);
+        self.rhs_with((s, c, tp), t, y, dy);
+        let free = (self.flight.branch == ThrustBranch::Free).then_some(tp.f);
+        self.flight.guards_with(c, free, y, g);
     }
 
     fn events(&self) -> &[EventSpec] {
@@ -220,6 +244,8 @@ pub struct StanceVar {
 /// The stance force's derivatives at one state.
 #[derive(Clone, Copy, Debug)]
 struct StanceLocal {
+    /// The leg (for the guards).
+    leg: LegState,
     /// Unit vector from the foot `e`, leg length `l`.
     e: [f64; 2],
     l: f64,
@@ -260,6 +286,7 @@ impl StanceVar {
             -self.k * e[1] - self.d * (v[1] - e[1] * leg.rate) / l,
         ];
         StanceLocal {
+            leg,
             e,
             l,
             a,
@@ -282,10 +309,10 @@ impl StanceVar {
     }
 }
 
-impl System<NV> for StanceVar {
+impl StanceVar {
+    /// The right-hand side with the local derivatives `s` at `y`.
     #[inline]
-    fn rhs(&self, _t: f64, y: &State<NV>, dy: &mut State<NV>) {
-        let s = self.local(y);
+    fn rhs_with(&self, s: &StanceLocal, y: &State<NV>, dy: &mut State<NV>) {
         dy[ix::X] = y[ix::XD];
         dy[ix::Z] = y[ix::ZD];
         dy[ix::XD] = s.a * s.e[0];
@@ -303,6 +330,27 @@ impl System<NV> for StanceVar {
             dy[phi(3, j)] = s.e[1] * w + s.a * (dr[1] - s.e[1] * along) / s.l;
         }
     }
+}
+
+impl System<NV> for StanceVar {
+    #[inline]
+    fn rhs(&self, _t: f64, y: &State<NV>, dy: &mut State<NV>) {
+        self.rhs_with(&self.local(y), y, dy);
+    }
+
+    /// One leg for the slope and the guards, as `Stance`'s.
+    #[inline]
+    fn rhs_and_guards(
+        &self,
+        _t: f64,
+        y: &State<NV>,
+        dy: &mut State<NV>,
+        g: &mut [f64; MAX_EVENTS],
+    ) {
+        let s = self.local(y);
+        self.rhs_with(&s, y, dy);
+        self.stance.guards_with(&s.leg, y, g);
+    }
 
     fn events(&self) -> &[EventSpec] {
         <Stance as System<NV>>::events(&self.stance)
@@ -311,5 +359,40 @@ impl System<NV> for StanceVar {
     #[inline]
     fn guards(&self, t: f64, y: &State<NV>, g: &mut [f64; MAX_EVENTS]) {
         <Stance as System<NV>>::guards(&self.stance, t, y, g);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::assert_rhs_and_guards_are_the_two_calls;
+    use crate::model::phases::{sample_flights, SAMPLE_STATES};
+
+    /// As `Flight`'s and `Stance`'s: the shared evaluation gives exactly the
+    /// two calls' values, variational components included.
+    #[test]
+    fn rhs_and_guards_are_the_two_calls_bit_for_bit() {
+        let p = Params::pogox();
+        let sens = SwingSens {
+            to: [0.0, 0.0, 1.0],
+            duration: [0.3, 0.0, 0.02],
+            ..SwingSens::default()
+        };
+        let mut y = State::<NV>::zeros();
+        for (i, v) in y.iter_mut().enumerate().skip(4) {
+            *v = 0.1 * i as f64 - 0.7;
+        }
+        for (z, zd) in SAMPLE_STATES {
+            (y[ix::X], y[ix::Z], y[ix::XD], y[ix::ZD]) = (0.2, z, 0.7, zd);
+            for on in sample_flights(&p) {
+                let var = FlightVar::new(&p, on, sens);
+                for t in [0.05, 0.2, 0.6] {
+                    assert_rhs_and_guards_are_the_two_calls(&var, t, &y);
+                }
+            }
+            (y[ix::Z], y[ix::ZD]) = (0.3, zd);
+            let stance = StanceVar::new(&p, Stance::new(&p, [0.25, 0.0]), [0.1, -0.2, 0.3]);
+            assert_rhs_and_guards_are_the_two_calls(&stance, 0.0, &y);
+        }
     }
 }
