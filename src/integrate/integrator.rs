@@ -490,16 +490,24 @@ impl<const N: usize, S: System<N>, O: Observer<N> + ?Sized> Search<'_, '_, N, S,
     /// Whether guard `i` could cross and come back unseen between `ta` and
     /// `tb`, where it is `ga` and `gb`.
     fn may_hide(&self, i: usize, ta: f64, tb: f64, ga: f64, gb: f64) -> bool {
-        let (sys, specs) = (self.sys, self.specs);
         may_hide(
             self.hidden_crossings,
-            sys,
-            specs,
+            self.sys,
+            self.specs,
             &self.over,
             i,
             (ta, tb),
             (ga, gb),
         )
+    }
+
+    /// The guards at `t` on the step's dense output.
+    fn guards_at(&mut self, t: f64) -> [f64; MAX_EVENTS] {
+        let mut g = [0.0; MAX_EVENTS];
+        let y = self.dense().eval(t);
+        self.sys.guards(t, &y, &mut g);
+        self.guard_evals += 1;
+        g
     }
 
     /// Searches `iv`, `depth` bisections deep: reports its non-terminal
@@ -515,18 +523,13 @@ impl<const N: usize, S: System<N>, O: Observer<N> + ?Sized> Search<'_, '_, N, S,
             // Bisect: the sag bound shrinks as width², so this ends
             // quickly unless a guard grazes zero.
             let mut tm = iv.ta + 0.5 * width;
-            let mut gm = [0.0; MAX_EVENTS];
-            let ym = self.dense().eval(tm);
-            self.sys.guards(tm, &ym, &mut gm);
-            self.guard_evals += 1;
+            let mut gm = self.guards_at(tm);
             // A guard exactly zero at the split would hide which side it
             // goes on to (a dip that starts there and comes back up inside
             // the half unseen): split a little earlier instead.
             if (0..n_ev).any(|i| gm[i] == 0.0 && iv.ga[i] != 0.0 && iv.gb[i] != 0.0) {
                 tm = iv.ta + 0.5 * width * (1.0 - 1.0 / 1024.0);
-                let ym = self.dense().eval(tm);
-                self.sys.guards(tm, &ym, &mut gm);
-                self.guard_evals += 1;
+                gm = self.guards_at(tm);
             }
             let left = Interval {
                 tb: tm,
